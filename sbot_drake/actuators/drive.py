@@ -1,0 +1,51 @@
+"""Differential treels drive: wheel-speed commands -> the plant's velocity servos.
+
+The drive is a C++ `SymbolicVectorSystem`, so the per-plant-step work of turning the 10 Hz
+commands into servo set-points stays out of Python. Its input is the controller's command
+vector followed by the robot's plant state [q; v]; its output is the desired state
+[q_d; v_d] of the robot's PD actuators, ordered as the plant orders them (turret first,
+then the drive actuators, as world.py adds them).
+
+Kinematics (treels as wheels of effective radius r, track L, speeds clipped to +-6.5 rad/s):
+    v = r (w_l + w_r) / 2      forward speed (m/s)
+    omega = r (w_r - w_l) / L  turning rate (rad/s)
+- planar: the x, y servos get the world-frame velocity (v cos(yaw), v sin(yaw)) and the yaw
+  servo omega; each saturates at the treels' force limit, so a robot pushing a wall stalls.
+- 3d: the wheel servos get w_l and w_r; contact with the floor does the rest.
+The turret servo gets the commanded angle (relative to the chassis, less the angle of the
+turret's free bearing) and zero velocity.
+"""
+from __future__ import annotations
+
+from pydrake.symbolic import Variable, cos, max as sym_max, min as sym_min, sin
+from pydrake.systems.primitives import SymbolicVectorSystem
+
+from sbot_drake import params
+from sbot_drake.controllers.base import NUM_COMMANDS, Command
+
+
+def _clip(expression, limit: float):
+    return sym_max(-limit, sym_min(limit, expression))
+
+
+def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
+    """Drive system for `robot` (world.RobotHandles) with a `num_state`-sized plant state input."""
+    commands = [Variable(f"cmd_{c.name.lower()}") for c in Command]
+    state = [Variable(f"x{k}") for k in range(num_state)]
+    limit = params.WHEEL_SPEED_LIMIT
+    left = _clip(commands[Command.LEFT], limit)
+    right = _clip(commands[Command.RIGHT], limit)
+    # The motor's set-point, less the free bearing's angle (actuators/turret.py).
+    turret_angle = commands[Command.TURRET_ANGLE] - state[robot.q_index["turret_release"]]
+    if planar:
+        r, track = params.WHEEL_RADIUS, params.AXLE_TRACK
+        yaw = state[robot.q_index["yaw"]]
+        speed = r * (left + right) / 2
+        omega = r * (right - left) / track
+        q_desired = [turret_angle, 0.0, 0.0, 0.0]
+        v_desired = [0.0, speed * cos(yaw), speed * sin(yaw), omega]
+    else:
+        q_desired = [turret_angle, 0.0, 0.0]
+        v_desired = [0.0, left, right]
+    assert len(commands) == NUM_COMMANDS
+    return SymbolicVectorSystem(input=commands + state, output=q_desired + v_desired)

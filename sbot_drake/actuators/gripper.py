@@ -1,0 +1,189 @@
+"""The gripper: light barrier, open/close, and connections as runtime-activated welds.
+
+Physics. world.py declares one weld constraint per (gripper, target ring) pair between the
+gripper's `jaw` body and the target's turret (or the prey). The jaw hangs off the turret
+on three locked joints (x, y, yaw). To connect, `GripperActuation.step` sets those joints
+to the target's current pose relative to the gripping turret, so the weld is satisfied
+where the bodies already are, then switches the weld on: no snap (REFERENCE.md sec. 5:
+a weld switched on away from its declared pose jumps there at error/dt). Collisions
+between the two connected bodies are filtered while they are connected, so the weld does
+not fight a resting contact. Constraint status, joint positions and collision filters are
+context data, changed between Simulator.AdvanceTo() calls as Drake requires.
+
+Gripper status, per control step: OPEN, CONNECTED (closed on a ring: welded), or
+CLOSED_EMPTY (closed on nothing: a failed grasp, reported for one control step, after
+which the gripper is open again, as the paper's simulation does in Sec. 5.1.1; a
+controller that keeps commanding "close" therefore retries every step).
+
+Light barrier: a ray from the turret's centre along the gripper axis; a ring (another
+s-bot's or the prey's) whose edge crosses it between GRIPPER_BARRIER_MIN and
+GRIPPER_BARRIER_MAX beyond the s-bot's own edge, seen within GRIPPER_MAX_MISALIGNMENT of
+the gripper axis, is "between the teeth".
+"""
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
+from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+
+from sbot_drake import params
+from sbot_drake.controllers.base import Command
+from sbot_drake.scene import Scene
+from sbot_drake.world import PREY
+
+
+class GripperStatus(enum.IntEnum):
+    OPEN = 0
+    CONNECTED = 1
+    CLOSED_EMPTY = 2
+
+
+NO_TARGET = -1
+
+
+def light_barrier(scene: Scene, i: int) -> int:
+    """Index of the ring between robot i's teeth (robot index, N for the prey), or -1."""
+    centres, radii, _ = scene.circles()
+    origin = scene.robot_xy[i]
+    heading = np.array([np.cos(scene.turret_yaw[i]), np.sin(scene.turret_yaw[i])])
+    offsets = centres - origin
+    along = offsets @ heading
+    lateral = offsets[:, 0] * heading[1] - offsets[:, 1] * heading[0]
+    reach = radii**2 - lateral**2
+    hit = np.full(len(radii), np.inf)
+    ok = reach >= 0
+    hit[ok] = along[ok] - np.sqrt(reach[ok])  # distance along the axis to the ring's edge
+    gap = hit - scene.robot_radius
+    misalignment = np.abs(np.arctan2(lateral, along))
+    candidates = (gap >= params.GRIPPER_BARRIER_MIN) & (gap <= params.GRIPPER_BARRIER_MAX)
+    candidates &= misalignment <= params.GRIPPER_MAX_MISALIGNMENT
+    candidates[i] = False
+    if not candidates.any():
+        return NO_TARGET
+    return int(np.flatnonzero(candidates)[np.argmin(gap[candidates])])
+
+
+class Gripper(LeafSystem):
+    """`sbot{i}/gripper`: input "scene"; output "gripper" = [status, target, barrier].
+
+    status and target live in discrete state written by `GripperActuation` between control
+    steps; barrier is 1 when `light_barrier` sees a ring between the teeth.
+    """
+
+    def __init__(self, robot_index: int, num_robots: int):
+        super().__init__()
+        self.robot_index = robot_index
+        self._num_robots = num_robots
+        self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
+        self.state_index = self.DeclareDiscreteState(BasicVector([float(GripperStatus.OPEN), float(NO_TARGET)]))
+        self.DeclareVectorOutputPort("gripper", 3, self._CalcOutput)
+
+    def barrier_target(self, context) -> int:
+        return light_barrier(self._scene.Eval(context), self.robot_index)
+
+    def _CalcOutput(self, context, output):
+        status, target = context.get_discrete_state(self.state_index).value()
+        output.SetFromVector([status, target, float(self.barrier_target(context) != NO_TARGET)])
+
+
+class GripperActuation:
+    """Carries out the grippers' commands between control steps (owned by the trial runner)."""
+
+    def __init__(self, world, grippers: list[Gripper]):
+        self.world = world
+        self.grippers = grippers
+        self._filters = {}  # (i, target) -> collision filter declaration id, per context
+
+    def reset(self) -> None:
+        self._filters.clear()
+
+    def _target_key(self, index: int):
+        return PREY if index == self.world.num_robots else index
+
+    def status(self, root_context, i: int) -> tuple[GripperStatus, int]:
+        gripper = self.grippers[i]
+        status, target = gripper.GetMyContextFromRoot(root_context).get_discrete_state(gripper.state_index).value()
+        return GripperStatus(int(status)), int(target)
+
+    def _set_status(self, root_context, i: int, status: GripperStatus, target: int) -> None:
+        gripper = self.grippers[i]
+        state = gripper.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(gripper.state_index)
+        state.SetFromVector([float(status), float(target)])
+
+    def step(self, root_context, commands: np.ndarray) -> list[tuple]:
+        """Apply `commands` (N x NUM_COMMANDS); returns events (i, 'connect'|'release'|'miss', target)."""
+        events = []
+        for i in range(self.world.num_robots):
+            close = commands[i, Command.GRIPPER_CLOSE] > 0.5
+            status, target = self.status(root_context, i)
+            if status == GripperStatus.CLOSED_EMPTY:
+                self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)
+                status = GripperStatus.OPEN
+            if close and status == GripperStatus.OPEN:
+                gripper = self.grippers[i]
+                found = gripper.barrier_target(gripper.GetMyContextFromRoot(root_context))
+                if found == NO_TARGET:
+                    self._set_status(root_context, i, GripperStatus.CLOSED_EMPTY, NO_TARGET)
+                    events.append((i, "miss", NO_TARGET))
+                else:
+                    self.connect(root_context, i, found)
+                    events.append((i, "connect", found))
+            elif not close and status == GripperStatus.CONNECTED:
+                self.release(root_context, i)
+                events.append((i, "release", target))
+        return events
+
+    def connect(self, root_context, i: int, target_index: int) -> None:
+        """Weld robot i's jaw to target (robot index, or N for the prey) where it stands."""
+        world, plant = self.world, self.world.plant
+        key = self._target_key(target_index)
+        plant_context = plant.GetMyMutableContextFromRoot(root_context)
+        robot = world.robots[i]
+        X_WT = plant.EvalBodyPoseInWorld(plant_context, robot.turret)
+        X_WB = plant.EvalBodyPoseInWorld(plant_context, world.target_body(key))
+        X_TB = X_WT.InvertAndCompose(X_WB)
+        R = X_TB.rotation().matrix()
+        jaw_x, jaw_y, jaw_yaw = robot.jaw_joints
+        jaw_x.set_translation(plant_context, X_TB.translation()[0])
+        jaw_y.set_translation(plant_context, X_TB.translation()[1])
+        jaw_yaw.set_angle(plant_context, float(np.arctan2(R[1, 0], R[0, 0])))
+        plant.SetConstraintActiveStatus(plant_context, world.welds[(i, key)], True)
+        self._filter(root_context, i, key)
+        self._set_status(root_context, i, GripperStatus.CONNECTED, target_index)
+
+    def release(self, root_context, i: int) -> None:
+        world, plant = self.world, self.world.plant
+        _, target_index = self.status(root_context, i)
+        key = self._target_key(target_index)
+        plant_context = plant.GetMyMutableContextFromRoot(root_context)
+        plant.SetConstraintActiveStatus(plant_context, world.welds[(i, key)], False)
+        self._unfilter(root_context, i, key)
+        self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)
+
+    def _filter(self, root_context, i: int, key) -> None:
+        scene_graph = self.world.scene_graph
+        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
+        declaration = CollisionFilterDeclaration().ExcludeBetween(
+            GeometrySet(list(self.world.collision_geometries[i])),
+            GeometrySet(list(self.world.collision_geometries[key])),
+        )
+        self._filters[(i, key)] = manager.ApplyTransient(declaration)
+
+    def _unfilter(self, root_context, i: int, key) -> None:
+        scene_graph = self.world.scene_graph
+        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
+        filter_id = self._filters.pop((i, key), None)
+        if filter_id is not None:
+            manager.RemoveDeclaration(filter_id)
+
+    def connection_graph(self, root_context) -> list[tuple[int, int]]:
+        """Edges (gripper robot, gripped target: robot index or N for the prey)."""
+        edges = []
+        for i in range(self.world.num_robots):
+            status, target = self.status(root_context, i)
+            if status == GripperStatus.CONNECTED:
+                edges.append((i, target))
+        return edges

@@ -1,0 +1,89 @@
+"""The controller interface: a discrete-time system at 10 Hz, one per s-bot.
+
+Every controller has the same input ports (the robot's sensors, wired by `sbot_drake.sbot`)
+and one output, "commands", held in discrete state and updated every
+`params.CONTROL_PERIOD` seconds, so the plant never calls back into Python between control
+steps. A controller evaluates only the inputs it reads, so unused sensors cost nothing.
+
+Commands (see `Command` for indices): left and right wheel speeds (rad/s; the drive clips
+them to +-6.5), turret angle relative to the chassis (rad), turret free (1) or motorised (0),
+gripper close (1) or open (0), LED colour (`Colour` code), loudspeaker on (1) or off (0).
+"""
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from sbot_drake import params
+from sbot_drake.scene import Colour
+
+
+class Command(enum.IntEnum):
+    LEFT = 0
+    RIGHT = 1
+    TURRET_ANGLE = 2
+    TURRET_FREE = 3
+    GRIPPER_CLOSE = 4
+    LED = 5
+    SPEAKER = 6
+
+
+NUM_COMMANDS = len(Command)
+
+# Sensor inputs of every controller: name -> vector size, or None for an abstract value.
+SENSOR_INPUTS: dict[str, int | None] = {
+    "traction": 4,  # fx, fy (N, chassis frame), intensity (N), angle (rad, chassis frame)
+    "traction4": 4,  # Exp. 2 encoding: front, right, back, left in [0, 1]
+    "detections": None,  # list of camera Detection
+    "features": 2,  # N1, N2 of Appendix A.1
+    "proximity": params.PROXIMITY_COUNT,  # [0, 1]
+    "light": params.LIGHT_COUNT,  # [0, 1]
+    "light_front_back": 2,  # [0, 1], w.r.t. the chassis
+    "sound": params.SOUND_COUNT,  # [0, 1]
+    "temperature": 1,  # 1 high, 0 low
+    "gripper": 3,  # status (GripperStatus), target (robot index, N = prey, -1 none), barrier (0/1)
+    "torques": 3,  # left treel force (N), right treel force (N), turret torque (N m)
+}
+
+
+def make_commands(left=0.0, right=0.0, turret_angle=0.0, turret_free=False, gripper_close=False,
+                  led=Colour.BLUE, speaker=False) -> np.ndarray:
+    """A command vector from named values."""
+    return np.array([left, right, turret_angle, float(turret_free), float(gripper_close), float(int(led)), float(speaker)])
+
+
+class Controller(LeafSystem):
+    """Base class: subclasses implement `compute(context) -> commands vector`.
+
+    Subclasses may declare more discrete state (e.g. neuron potentials) in their
+    `__init__`, after calling this one, and update it in `compute` through
+    `self.state(context, index)` / the discrete_state argument passed to `compute`.
+    """
+
+    def __init__(self, robot_index: int, initial_commands: np.ndarray | None = None):
+        super().__init__()
+        self.robot_index = robot_index
+        self._inputs = {}
+        for name, size in SENSOR_INPUTS.items():
+            if size is None:
+                self._inputs[name] = self.DeclareAbstractInputPort(name, AbstractValue.Make([]))
+            else:
+                self._inputs[name] = self.DeclareVectorInputPort(name, size)
+        initial = make_commands() if initial_commands is None else initial_commands
+        self._commands_state = self.DeclareDiscreteState(BasicVector(initial))
+        self.DeclareStateOutputPort("commands", self._commands_state)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.CONTROL_PERIOD, 0.0, self._Update)
+
+    def read(self, context, name: str):
+        """The current value of sensor input `name` (numpy array or abstract value)."""
+        return self._inputs[name].Eval(context)
+
+    def _Update(self, context, discrete_state):
+        commands = np.asarray(self.compute(context, discrete_state), dtype=float)
+        discrete_state.get_mutable_vector(self._commands_state).SetFromVector(commands)
+
+    def compute(self, context, discrete_state) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError

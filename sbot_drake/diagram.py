@@ -1,0 +1,86 @@
+"""The whole world's diagram: plant + scene snapshot + one cluster per s-bot.
+
+`build_simulation(scenario)` is what the trial runner, the CLI and the benchmark use;
+`build_bare_plant(scenario)` is the same scene with no sensors and no controllers (constant
+servo set-points), the baseline the benchmark compares against.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from sbot_drake.sbot import SbotSystems, add_sbot
+from sbot_drake.scenario import Scenario
+from sbot_drake.snapshot import SceneSnapshot
+from sbot_drake.world import World, add_world
+
+
+@dataclass
+class Simulation:
+    scenario: Scenario
+    diagram: object
+    world: World
+    scene: SceneSnapshot
+    sbots: list[SbotSystems]
+    meshcat_visualizer: object = None
+
+
+def _fix_prey(builder, world: World) -> None:
+    """The prey's friction servos hold it at rest: constant zero set-points."""
+    if world.prey_instance is None or not world.planar:
+        return
+    port = world.plant.get_desired_state_input_port(world.prey_instance)
+    source = builder.AddSystem(ConstantVectorSource(np.zeros(port.size())))
+    source.set_name("prey/friction_setpoint")
+    builder.Connect(source.get_output_port(0), port)
+
+
+def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
+    """Build the diagram for `scenario`; with `meshcat`, also a MeshcatVisualizer for replays."""
+    builder = DiagramBuilder()
+    world = add_world(builder, scenario)
+    world.plant.set_name("plant")
+    world.scene_graph.set_name("scene_graph")
+    scene = builder.AddSystem(SceneSnapshot(world))
+    scene.set_name("world/scene")
+    builder.Connect(world.plant.get_body_poses_output_port(), scene.GetInputPort("body_poses"))
+    _fix_prey(builder, world)
+    sbots = []
+    for i, spec in enumerate(scenario.controllers()):
+        sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"))
+        builder.Connect(sbot.controller.GetOutputPort("commands"), scene.GetInputPort(f"{sbot.name}_commands"))
+        sbots.append(sbot)
+    visualizer = None
+    if meshcat is not None:
+        from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
+
+        visualizer = MeshcatVisualizer.AddToBuilder(
+            builder, world.scene_graph, meshcat, MeshcatVisualizerParams(role=Role.kIllustration, publish_period=0.05)
+        )
+    diagram = builder.Build()
+    diagram.set_name(f"sbot_world_{scenario.num_robots}")
+    return Simulation(scenario, diagram, world, scene, sbots, visualizer)
+
+
+def build_bare_plant(scenario: Scenario):
+    """The scene's plant alone, every robot driving straight at full speed through constant
+    set-points (planar) or wheel speeds (3d). Returns (diagram, world)."""
+    from sbot_drake import params
+
+    builder = DiagramBuilder()
+    world = add_world(builder, scenario)
+    _fix_prey(builder, world)
+    for robot in world.robots:
+        port = world.plant.get_desired_state_input_port(robot.instance)
+        desired = np.zeros(port.size())
+        half = port.size() // 2
+        if world.planar:
+            desired[half + 1] = params.MAX_LINEAR_SPEED  # x velocity; heading ignored
+        else:
+            desired[half + 1 :] = params.WHEEL_SPEED_LIMIT
+        source = builder.AddSystem(ConstantVectorSource(desired))
+        builder.Connect(source.get_output_port(0), port)
+    return builder.Build(), world

@@ -1,0 +1,123 @@
+"""Every physical constant of the s-bot, the prey and the arenas, with its source.
+
+This is the one place where the numbers live: the SDF models in `models/sdf/` are written
+from it by `sbot_drake.models` (a test checks that the committed files match), and the
+sensors, actuators and controllers read it. Sources:
+
+- [paper]  Tuci et al. 2006, "Cooperation Through Self-Assembly in Multi-Robot Systems".
+- [specs]  s-bot hardware (Mondada et al. 2004), as summarised in shared/REFERENCE.md sec. 1.
+- [choice] the paper is silent; the reason for the value is given beside it. These choices
+           are also listed, with their justification, in docs/CHOICES.md.
+
+Units: SI (m, kg, s, N, rad) unless a name says otherwise.
+"""
+from __future__ import annotations
+
+import math
+
+GRAVITY = 9.81  # m/s^2
+
+# --- s-bot body -------------------------------------------------------------------------
+SBOT_RADIUS = 0.058  # [specs] body diameter 0.116 m; also the T-ring's outer radius [choice]
+SBOT_HEIGHT = 0.10  # [specs] without the camera mast
+CHASSIS_MASS = 0.40  # [choice] of the ~0.66 kg total [specs]: the treels, motors, batteries
+TURRET_MASS = 0.26  # [choice] the rest: turret, ring, gripper, camera
+SBOT_MASS = CHASSIS_MASS + TURRET_MASS  # 0.66 kg [specs]
+CHASSIS_HEIGHT = 0.04  # [choice] the treels' height
+TURRET_HEIGHT = SBOT_HEIGHT - CHASSIS_HEIGHT
+RING_HEIGHT = 0.045  # [choice] height of the T-ring's lip above the ground (where grippers bite)
+CONTACT_HEIGHT = 0.05  # [choice] centre height of every collision sphere, so that sphere
+#                        pairs meet in the horizontal plane like the cylinders they stand for
+LED_RING_HEIGHT = 0.075  # [choice] visual only
+
+# --- differential treels drive ------------------------------------------------------------
+WHEEL_SPEED_LIMIT = 6.5  # rad/s [paper] Sec. 5.1.2
+MAX_LINEAR_SPEED = 0.15  # m/s [paper] Sec. 4.3: 8.2 cm/s is "about 55%" of it
+WHEEL_RADIUS = MAX_LINEAR_SPEED / WHEEL_SPEED_LIMIT  # 0.0231 m: effective treel radius
+AXLE_TRACK = 0.10  # m [choice] distance between the treels' contact lines; on-the-spot
+#                    turning rate at full speed 2 * 0.15 / 0.10 = 3 rad/s
+TRACTION_FRICTION = 0.6  # [choice] treel/ground friction coefficient (rubber on a floor)
+DRIVE_FORCE_LIMIT = TRACTION_FRICTION * SBOT_MASS * GRAVITY  # 3.88 N: the most one s-bot can
+#   push or pull with; beyond it the treels slip (the planar model saturates the drive here)
+# The drive behaves like a DC motor with a linear force/speed curve: F = K_v (v_cmd - v),
+# saturated at DRIVE_FORCE_LIMIT. K_v is chosen so that six s-bots pulling the prey
+# together in one direction settle near 55% of top speed [paper Sec. 4.3]:
+# 6 K_v (0.45 v_max) = F_prey  =>  K_v = F_prey / (6 * 0.45 * v_max).
+PREY_MASS = 2.310  # kg [paper] Sec. 4.1
+PREY_FRICTION = TRACTION_FRICTION  # [choice] same floor: the prey resists like 3.5 s-bots
+#   (2.31 / 0.66 = 3.5), so three cannot move it and four can [paper Sec. 4.1]
+PREY_FRICTION_FORCE = PREY_FRICTION * PREY_MASS * GRAVITY  # 13.6 N
+DRIVE_VELOCITY_GAIN = PREY_FRICTION_FORCE / (6 * 0.45 * MAX_LINEAR_SPEED)  # 33.6 N/(m/s)
+# Turning: the same per-treel force limit acting at +-AXLE_TRACK/2.
+DRIVE_TORQUE_LIMIT = DRIVE_FORCE_LIMIT * AXLE_TRACK / 2  # 0.19 N m
+DRIVE_YAW_GAIN = DRIVE_VELOCITY_GAIN * (AXLE_TRACK / 2) ** 2  # N m/(rad/s): each treel
+#   carries K_v/2 at +-AXLE_TRACK/2, so tau = K_v (L/2)^2 (omega_cmd - omega)
+
+# --- turret motor -------------------------------------------------------------------------
+TURRET_KP = 2.0  # N m/rad [choice] stiff enough to hold alignment against a pulling s-bot
+TURRET_KD = 0.05  # N m/(rad/s) [choice] critically damped-ish for the turret's inertia
+TURRET_TORQUE_LIMIT = 0.5  # N m [choice] the turret motor's stall torque
+TURRET_FREE_DAMPING = 0.002  # N m/(rad/s) [choice] bearing friction when released (Exp. 2)
+
+# --- gripper -----------------------------------------------------------------------------
+GRIPPER_REACH = 0.025  # m [choice] how far the open teeth reach beyond the body's edge
+GRIPPER_BARRIER_MIN = -0.004  # m [choice] the light barrier sees a ring lip from 4 mm
+#   inside the body's edge (contact compliance) ...
+GRIPPER_BARRIER_MAX = 0.020  # m ... to 20 mm in front of it (the "large acceptance area")
+GRIPPER_MAX_MISALIGNMENT = math.radians(35)  # [choice] largest angle between the gripper's
+#   axis and the line to the ring's centre at which a grasp still holds (Sec. 3: "grasp at
+#   a wide angle range")
+
+# --- prey ---------------------------------------------------------------------------------
+PREY_RADIUS = 0.10  # m [choice] diameter not in the text; Fig. 5 shows it about 1.7x an s-bot
+PREY_HEIGHT = 0.12  # m [choice]
+PREY_YAW_FRICTION_TORQUE = PREY_FRICTION_FORCE * PREY_RADIUS * 2 / 3  # N m: uniform disc
+#   of Coulomb friction, torque = mu m g (2/3) R
+PREY_VELOCITY_GAIN = 2000.0  # N/(m/s) [choice] a stiff velocity servo to zero, saturated at
+#   the friction force: Coulomb friction that is implicit in SAP (stable at dt = 0.1 s)
+
+# --- contact ------------------------------------------------------------------------------
+CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
+CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
+CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
+MAX_PENETRATION = 0.01  # m: a trial with deeper penetration is flagged as diverged
+MAX_SPEED = 2.0  # m/s: a body moving faster than this (13x top speed) flags divergence
+
+# --- sensors ------------------------------------------------------------------------------
+CONTROL_PERIOD = 0.1  # s [paper] Sec. 5.1.2: 10 Hz, Euler step 0.1
+NOISE_FRACTION = 0.05  # [paper] Sec. 5.1.1: uniform within 5% of the saturation value
+CAMERA_RANGE = 0.90  # m [choice] LED rings seen up to here; light beacons at any range
+#   (a bright bulb is seen across the arena, Sec. 4.2.2 and 5.1.1)
+CAMERA_OCCLUSION_RAYS = 5  # [choice] rays across a body's angular extent for occlusion
+FEATURE_RED_FIELD = math.radians(45)  # [paper] App. A.1: red objects count only within 45 deg
+#   left and right of the heading
+FEATURE_COLLISION_DISTANCE = 0.25  # m [choice] App. A.1's D, the distance under which there
+#   is a high risk of collision: about two body diameters between centres
+FEATURE_AHEAD_FAR = math.radians(10)  # [choice] App. A.1 / Fig. 17: a red object farther than
+#   D counts as straight ahead, (N1, N2) = (1, 1), within this angle of the heading ...
+FEATURE_AHEAD_NEAR = math.radians(30)  # [choice] ... and within this one when nearer than D:
+#   near the ring the gripper's large acceptance area (Sec. 3) tolerates more misalignment
+PROXIMITY_COUNT = 15  # [specs] IR sensors around the turret
+PROXIMITY_RANGE = 0.15  # m [choice] the s-bot's IR sensors see obstacles up to ~15 cm
+PROXIMITY_FRONT_LEFT = 1  # index of N3: 24 deg left of the gripper [choice]
+PROXIMITY_FRONT_RIGHT = PROXIMITY_COUNT - 1  # index of N4: 24 deg right
+LIGHT_COUNT = 8  # [specs] light sensors around the turret
+LIGHT_SATURATION = 1.0  # sensor units: readings are clipped here
+LIGHT_APERTURE = math.radians(180)  # [choice] each sensor sees a half-plane (cosine law)
+SOUND_COUNT = 3  # [paper] Sec. 5.1.1: three directional microphones
+SOUND_RANGE = 1.5  # m [choice] a tone is heard up to here (falls linearly to 0)
+SOUND_DIRECTIONS = (0.0, 2 * math.pi / 3, -2 * math.pi / 3)  # rad in the chassis frame [choice]
+TRACTION_SATURATION = 2 * DRIVE_FORCE_LIMIT  # N [choice] two s-bots pulling against each other
+TORQUE_STAGNATION = 0.9 * DRIVE_FORCE_LIMIT  # N [choice] treel force at which Algorithm II
+#   declares stagnation (used by the transport module)
+
+# --- arenas -------------------------------------------------------------------------------
+BEACON_DISTANCE = 2.25  # m [paper] Sec. 4.1: prey to light beacon
+TARGET_ZONE_RADIUS = 1.00  # m [paper] 225 - 125 cm
+TRANSPORT_ARENA_SIZE = 4.0  # m [choice] square arena holding prey, beacon and starts
+CORRIDOR_LENGTH = 4.0  # m [paper] Sec. 5.1.1
+CORRIDOR_WIDTH = 1.0  # m [paper]
+WALL_THICKNESS = 0.02  # m [choice]
+WALL_HEIGHT = 0.15  # m [choice] taller than an s-bot: walls block cameras and IR
+BEACON_INTENSITY = 1.0  # sensor units at 1 m [choice]: an s-bot 1 m away reads 1 (saturated)
+BEACON_HEIGHT = 0.30  # m [choice] visual only

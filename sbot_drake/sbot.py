@@ -1,0 +1,94 @@
+"""One s-bot's cluster of Drake systems and its wiring into the world's diagram.
+
+Per robot `sbot{i}` (names as they appear in the Graphviz export):
+    sbot{i}/camera, /features, /proximity, /light, /sound, /temperature, /traction,
+    /torques, /gripper: sensors (sbot_drake.sensors, actuators/gripper.py)
+    sbot{i}/controller: the 10 Hz controller (sbot_drake.controllers)
+    sbot{i}/drive_mux, /drive: commands + plant state -> the PD servos' set-points
+The sensors read the shared `world/scene` snapshot; the controller reads the sensors.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from pydrake.systems.primitives import Multiplexer
+
+from sbot_drake.actuators.drive import make_drive
+from sbot_drake.actuators.gripper import Gripper
+from sbot_drake.controllers import REGISTRY
+from sbot_drake.sensors.camera import Camera
+from sbot_drake.sensors.features import FeatureExtraction
+from sbot_drake.sensors.light import LightSensors
+from sbot_drake.sensors.proximity import Proximity
+from sbot_drake.sensors.sound import SoundSensors
+from sbot_drake.sensors.temperature import TemperatureSensor
+from sbot_drake.sensors.torque import TorqueSensor
+from sbot_drake.sensors.traction import TractionSensor
+
+
+@dataclass
+class SbotSystems:
+    """The systems of one s-bot's cluster, by role."""
+
+    name: str
+    controller: object
+    gripper: Gripper
+    sensors: dict  # role -> system
+    drive: object
+
+
+def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems:
+    """Add robot i's cluster to `builder`, wired to the plant and to `scene_port`."""
+    plant = world.plant
+    robot = world.robots[i]
+    name = robot.name
+
+    def named(system, role):
+        system.set_name(f"{name}/{role}")
+        return builder.AddSystem(system)
+
+    sensors = {
+        "camera": named(Camera(i), "camera"),
+        "proximity": named(Proximity(i), "proximity"),
+        "light": named(LightSensors(i), "light"),
+        "sound": named(SoundSensors(i), "sound"),
+        "temperature": named(TemperatureSensor(i), "temperature"),
+        "traction": named(TractionSensor(robot, plant.get_state_output_port(robot.instance).size()), "traction"),
+        "torques": named(TorqueSensor(i, world.planar, plant.num_actuators(robot.instance)), "torques"),
+    }
+    sensors["features"] = named(FeatureExtraction(i), "features")
+    gripper = named(Gripper(i, world.num_robots), "gripper")
+    for system in list(sensors.values()) + [gripper]:
+        if system.HasInputPort("scene"):
+            builder.Connect(scene_port, system.GetInputPort("scene"))
+    builder.Connect(sensors["camera"].GetOutputPort("detections"), sensors["features"].GetInputPort("detections"))
+    builder.Connect(plant.get_reaction_forces_output_port(), sensors["traction"].GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_state_output_port(robot.instance), sensors["traction"].GetInputPort("robot_state"))
+    builder.Connect(plant.get_net_actuation_output_port(robot.instance), sensors["torques"].GetInputPort("actuation"))
+
+    controller = named(REGISTRY[controller_spec.kind](i, controller_spec), "controller")
+    sources = {
+        "traction": sensors["traction"].GetOutputPort("traction"),
+        "traction4": sensors["traction"].GetOutputPort("traction4"),
+        "detections": sensors["camera"].GetOutputPort("detections"),
+        "features": sensors["features"].GetOutputPort("features"),
+        "proximity": sensors["proximity"].GetOutputPort("proximity"),
+        "light": sensors["light"].GetOutputPort("light"),
+        "light_front_back": sensors["light"].GetOutputPort("front_back"),
+        "sound": sensors["sound"].GetOutputPort("sound"),
+        "temperature": sensors["temperature"].GetOutputPort("temperature"),
+        "gripper": gripper.GetOutputPort("gripper"),
+        "torques": sensors["torques"].GetOutputPort("torques"),
+    }
+    for port_name, source in sources.items():
+        builder.Connect(source, controller.GetInputPort(port_name))
+
+    state_port = plant.get_state_output_port(robot.instance)
+    commands = controller.GetOutputPort("commands")
+    mux = named(Multiplexer([commands.size(), state_port.size()]), "drive_mux")
+    drive = named(make_drive(robot, world.planar, state_port.size()), "drive")
+    builder.Connect(commands, mux.get_input_port(0))
+    builder.Connect(state_port, mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(0), drive.get_input_port(0))
+    builder.Connect(drive.get_output_port(0), plant.get_desired_state_input_port(robot.instance))
+    return SbotSystems(name, controller, gripper, sensors, drive)

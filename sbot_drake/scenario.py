@@ -1,0 +1,274 @@
+"""Typed scenario files: the experiment description, kept apart from code.
+
+A scenario is YAML loaded with Drake's `yaml_load_typed` into the dataclasses below, so an
+unknown field or a wrong type is an error that names it. `load_scenario` then checks what
+a schema cannot (ranges, names, overlapping robots) and raises `ScenarioError` with the
+offending field or robot. Angles in scenario files are in degrees, lengths in metres,
+times in seconds.
+
+Example (see experiments/scenarios/demo.yaml):
+
+    profile: planar
+    duration: 20
+    arena: transport
+    prey: {x: 0.0, y: 0.0}
+    robots:
+      - {x: -0.4, y: 0.0, yaw_deg: 0, led: blue,
+         controller: {schedule: [{t: 0, left: 6.5, right: 6.5}]}}
+    random_robots:
+      - {count: 3, x_min: -1, x_max: 1, y_min: -1, y_max: 1}
+"""
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import List, Optional
+
+import numpy as np
+from pydrake.common.yaml import yaml_load_typed
+
+from sbot_drake import params
+from sbot_drake.arenas import ARENAS, Arena, LightSource, Wall, Zone
+from sbot_drake.scene import Colour
+
+PROFILES = {
+    # name: (plant time step in s, base model)
+    "planar": (0.01, "planar"),
+    "fast": (0.1, "planar"),
+    "3d": (0.01, "3d"),
+}
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be simulated; the message names the field or robot."""
+
+
+@dataclass
+class ScheduleStep:
+    """From time `t` (s) on, until the next step: wheel speeds (rad/s, clipped to
+    +-6.5), turret angle relative to the chassis (deg) or a free turret, gripper
+    'open' or 'close', LED colour, loudspeaker."""
+
+    t: float = 0.0
+    left: float = 0.0
+    right: float = 0.0
+    turret_deg: float = 0.0
+    turret_free: bool = False
+    gripper: str = "open"
+    led: str = "blue"
+    speaker: bool = False
+
+
+@dataclass
+class ControllerSpec:
+    """Which controller drives a robot. `kind` names a registered controller
+    (sbot_drake.controllers.REGISTRY); `schedule` feeds the scripted one."""
+
+    kind: str = "scripted"
+    schedule: List[ScheduleStep] = field(default_factory=lambda: [ScheduleStep()])
+
+
+@dataclass
+class RobotSpec:
+    """One s-bot at (x, y) (m) with chassis heading `yaw_deg` (deg)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    yaw_deg: float = 0.0
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+
+
+@dataclass
+class RandomRobots:
+    """`count` s-bots placed uniformly at random (from the trial seed) in a rectangle,
+    headings uniform, none overlapping another body."""
+
+    count: int = 0
+    x_min: float = -1.0
+    x_max: float = 1.0
+    y_min: float = -1.0
+    y_max: float = 1.0
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+
+
+@dataclass
+class PreySpec:
+    x: float = 0.0
+    y: float = 0.0
+    colour: str = "red"
+
+
+@dataclass
+class WallSpec:
+    x0: float = 0.0
+    y0: float = 0.0
+    x1: float = 1.0
+    y1: float = 0.0
+
+
+@dataclass
+class LightSpec:
+    x: float = 0.0
+    y: float = 0.0
+    intensity: float = params.BEACON_INTENSITY
+
+
+@dataclass
+class ZoneSpec:
+    x_min: float = 0.0
+    x_max: float = 1.0
+    y_min: float = -10.0
+    y_max: float = 10.0
+    temperature: int = 0
+
+
+@dataclass
+class Scenario:
+    """A world and how long to run it. `profile` is 'planar' (default; SAP, dt 0.01 s),
+    'fast' (dt 0.1 s, for evolution) or '3d' (free-floating bases on wheels, dt 0.01 s)."""
+
+    profile: str = "planar"
+    duration: float = 10.0
+    seed: int = 0
+    noise: bool = True
+    arena: str = "empty"
+    prey: Optional[PreySpec] = None
+    robots: List[RobotSpec] = field(default_factory=list)
+    random_robots: List[RandomRobots] = field(default_factory=list)
+    walls: List[WallSpec] = field(default_factory=list)
+    lights: List[LightSpec] = field(default_factory=list)
+    zones: List[ZoneSpec] = field(default_factory=list)
+
+    @property
+    def time_step(self) -> float:
+        return PROFILES[self.profile][0]
+
+    @property
+    def model_profile(self) -> str:
+        return PROFILES[self.profile][1]
+
+    @property
+    def num_robots(self) -> int:
+        return len(self.robots) + sum(group.count for group in self.random_robots)
+
+    def controllers(self) -> list[ControllerSpec]:
+        """Controller of every robot in index order: listed robots, then random groups."""
+        listed = [robot.controller for robot in self.robots]
+        return listed + [g.controller for g in self.random_robots for _ in range(g.count)]
+
+    def arena_model(self) -> Arena:
+        """The named arena plus this scenario's extra walls, lights and zones."""
+        base = ARENAS[self.arena]()
+        return dataclasses.replace(
+            base,
+            walls=base.walls + tuple(Wall(w.x0, w.y0, w.x1, w.y1) for w in self.walls),
+            lights=base.lights + tuple(LightSource(l.x, l.y, l.intensity) for l in self.lights),
+            zones=base.zones + tuple(Zone(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in self.zones),
+        )
+
+
+def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Parse and validate scenario YAML text; raises ScenarioError naming the problem."""
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=text)
+    except Exception as error:  # Drake raises RuntimeError/TypeError with the field name
+        raise ScenarioError(f"{source}: {error}") from None
+    validate(scenario, source)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"{path}: no such scenario file")
+    return parse_scenario(path.read_text(), str(path))
+
+
+def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
+    from sbot_drake.controllers import REGISTRY
+
+    if spec.kind not in REGISTRY:
+        raise ScenarioError(f"{source}: {where}.controller.kind: unknown controller {spec.kind!r}; choose one of {', '.join(sorted(REGISTRY))}")
+    for k, step in enumerate(spec.schedule):
+        here = f"{where}.controller.schedule[{k}]"
+        if step.gripper not in ("open", "close"):
+            raise ScenarioError(f"{source}: {here}.gripper: must be 'open' or 'close', not {step.gripper!r}")
+        try:
+            Colour.parse(step.led)
+        except ValueError as error:
+            raise ScenarioError(f"{source}: {here}.led: {error}") from None
+        if k and step.t < spec.schedule[k - 1].t:
+            raise ScenarioError(f"{source}: {here}.t: schedule times must not decrease")
+
+
+def validate(scenario: Scenario, source: str = "<string>") -> None:
+    """Checks a schema cannot express. Raises ScenarioError naming the field or robot."""
+    if scenario.profile not in PROFILES:
+        raise ScenarioError(f"{source}: profile: unknown profile {scenario.profile!r}; choose one of {', '.join(PROFILES)}")
+    if scenario.arena not in ARENAS:
+        raise ScenarioError(f"{source}: arena: unknown arena {scenario.arena!r}; choose one of {', '.join(ARENAS)}")
+    if not (scenario.duration > 0 and math.isfinite(scenario.duration)):
+        raise ScenarioError(f"{source}: duration: must be a positive number of seconds, not {scenario.duration}")
+    if scenario.seed < 0:
+        raise ScenarioError(f"{source}: seed: must be >= 0, not {scenario.seed}")
+    if scenario.prey is not None:
+        try:
+            Colour.parse(scenario.prey.colour)
+        except ValueError as error:
+            raise ScenarioError(f"{source}: prey.colour: {error}") from None
+    for k, group in enumerate(scenario.random_robots):
+        where = f"random_robots[{k}]"
+        if group.count < 0:
+            raise ScenarioError(f"{source}: {where}.count: must be >= 0, not {group.count}")
+        if group.x_max <= group.x_min or group.y_max <= group.y_min:
+            raise ScenarioError(f"{source}: {where}: empty region (x_min < x_max and y_min < y_max needed)")
+        _check_controller(group.controller, where, source)
+    for k, robot in enumerate(scenario.robots):
+        _check_controller(robot.controller, f"robots[{k}] (sbot{k})", source)
+    for k, zone in enumerate(scenario.zones):
+        if zone.temperature not in (0, 1):
+            raise ScenarioError(f"{source}: zones[{k}].temperature: must be 0 (low) or 1 (high)")
+    if scenario.num_robots == 0:
+        raise ScenarioError(f"{source}: robots: the scenario places no s-bot")
+    _check_overlaps(scenario.robots, scenario.prey, source)
+
+
+def _check_overlaps(robots: list[RobotSpec], prey: Optional[PreySpec], source: str) -> None:
+    bodies = [(f"sbot{k}", r.x, r.y, params.SBOT_RADIUS) for k, r in enumerate(robots)]
+    if prey is not None:
+        bodies.append(("prey", prey.x, prey.y, params.PREY_RADIUS))
+    for a in range(len(bodies)):
+        for b in range(a + 1, len(bodies)):
+            name_a, xa, ya, ra = bodies[a]
+            name_b, xb, yb, rb = bodies[b]
+            gap = math.hypot(xa - xb, ya - yb) - ra - rb
+            if gap < 0:
+                where = f"robots[{a}]" if name_a.startswith("sbot") else name_a
+                raise ScenarioError(f"{source}: {where} ({name_a}) overlaps {name_b} by {-gap * 1000:.1f} mm")
+
+
+@dataclass(frozen=True)
+class Placement:
+    """Initial pose of each robot: (N, 3) rows of x (m), y (m), yaw (rad)."""
+
+    poses: np.ndarray
+
+
+def draw_placement(scenario: Scenario, rng: np.random.Generator, max_tries: int = 1000) -> Placement:
+    """Listed robots where the file puts them; random groups drawn without overlap."""
+    poses = [(r.x, r.y, math.radians(r.yaw_deg)) for r in scenario.robots]
+    occupied = [(r.x, r.y, params.SBOT_RADIUS) for r in scenario.robots]
+    if scenario.prey is not None:
+        occupied.append((scenario.prey.x, scenario.prey.y, params.PREY_RADIUS))
+    for k, group in enumerate(scenario.random_robots):
+        for n in range(group.count):
+            for _ in range(max_tries):
+                x = rng.uniform(group.x_min, group.x_max)
+                y = rng.uniform(group.y_min, group.y_max)
+                if all(math.hypot(x - ox, y - oy) >= params.SBOT_RADIUS + r + 0.01 for ox, oy, r in occupied):
+                    break
+            else:
+                raise ScenarioError(f"random_robots[{k}]: no free place for robot {n} of {group.count} after {max_tries} tries")
+            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
+            occupied.append((x, y, params.SBOT_RADIUS))
+    return Placement(np.array(poses, dtype=float).reshape(-1, 3))

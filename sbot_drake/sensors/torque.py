@@ -1,0 +1,40 @@
+"""Motor torque readings (Sec. 4.2.2): what the treels and the turret motor are exerting.
+
+The transport module detects stagnation when these exceed a threshold. Read from the plant's
+net actuation of the robot's PD actuators (ordered turret, then drive, as world.py adds them).
+
+Output "torques": [left treel force (N), right treel force (N), turret torque (N m)].
+- planar: the base servos' world-frame force (u_x, u_y) and torque u_yaw are split into the
+  two treels: F = u_x cos(yaw) + u_y sin(yaw) forward, F_l = F/2 - u_yaw/L, F_r = F/2 + u_yaw/L.
+- 3d: each wheel's torque divided by the wheel radius.
+"""
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from sbot_drake import params
+
+
+class TorqueSensor(LeafSystem):
+    """`sbot{i}/torques`: inputs "actuation" (plant net actuation of this robot), "scene"."""
+
+    def __init__(self, robot_index: int, planar: bool, num_actuators: int):
+        super().__init__()
+        self.robot_index = robot_index
+        self._planar = planar
+        self._actuation = self.DeclareVectorInputPort("actuation", num_actuators)
+        self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
+        self.DeclareVectorOutputPort("torques", 3, self._Calc)
+
+    def _Calc(self, context, output):
+        u = self._actuation.Eval(context)
+        if self._planar:
+            yaw = self._scene.Eval(context).chassis_yaw[self.robot_index]
+            forward = u[1] * np.cos(yaw) + u[2] * np.sin(yaw)
+            turn = u[3] / params.AXLE_TRACK
+            left, right = forward / 2 - turn, forward / 2 + turn
+        else:
+            left, right = u[1] / params.WHEEL_RADIUS, u[2] / params.WHEEL_RADIUS
+        output.SetFromVector([left, right, u[0]])

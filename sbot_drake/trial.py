@@ -1,0 +1,297 @@
+"""Trials: build the diagram once, reset a context per trial, run, record, check for divergence.
+
+pydrake never frees a diagram that holds Python systems (REFERENCE.md sec. 5), so a
+`TrialRunner` builds one and reuses it: each trial copies a prepared template context
+(welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom, places the robots from
+the trial's seed, and steps the simulator one control period (0.1 s) at a time. Between
+steps the gripper and turret actuation is carried out (Drake wants constraint status and
+gains changed between AdvanceTo() calls) and a record row is taken.
+
+A trial whose state turns NaN, whose bodies penetrate deeper than MAX_PENETRATION or move
+faster than MAX_SPEED, or whose solver fails, ends with status "diverged" and the reason;
+the record up to that point is kept, and the caller decides what to do (nothing crashes).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.systems.analysis import Simulator
+
+from sbot_drake import params
+from sbot_drake.actuators.gripper import GripperActuation
+from sbot_drake.actuators.turret import TurretActuation
+from sbot_drake.controllers.base import NUM_COMMANDS, Command
+from sbot_drake.diagram import Simulation, build_simulation
+from sbot_drake.scenario import Scenario, draw_placement
+
+# Sensor outputs a trial can record: name -> (sensor role in SbotSystems.sensors, port).
+RECORDABLE = {
+    "traction": ("traction", "traction"),
+    "traction4": ("traction", "traction4"),
+    "torques": ("torques", "torques"),
+    "proximity": ("proximity", "proximity"),
+    "light": ("light", "light"),
+    "light_front_back": ("light", "front_back"),
+    "sound": ("sound", "sound"),
+    "temperature": ("temperature", "temperature"),
+    "features": ("features", "features"),
+    "camera_nearest": ("camera", "nearest"),
+}
+
+
+@dataclass
+class TrialRecord:
+    """What one trial produced. Arrays are indexed [control step, robot, ...].
+
+    times (s); poses [x (m), y (m), chassis yaw (rad), turret yaw (rad)]; prey [x, y, yaw];
+    gripper [status, target]; commands (see controllers.base.Command); signals: recorded
+    sensor outputs by name; events: (time, robot, 'connect'|'release'|'miss', target).
+    """
+
+    seed: int
+    profile: str
+    num_robots: int
+    times: np.ndarray
+    poses: np.ndarray
+    prey: np.ndarray | None
+    gripper: np.ndarray
+    commands: np.ndarray
+    signals: dict
+    events: list
+    final_edges: list
+    status: str = "ok"
+    failure: str = ""
+    wall_s: float = 0.0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def summary(self) -> dict:
+        return {
+            "seed": self.seed,
+            "profile": self.profile,
+            "robots": self.num_robots,
+            "sim_s": float(self.times[-1]) if len(self.times) else 0.0,
+            "wall_s": self.wall_s,
+            "status": self.status,
+            "failure": self.failure,
+            "connections": [{"gripper": a, "target": "prey" if b == self.num_robots else b} for a, b in self.final_edges],
+            "events": [{"t": t, "robot": i, "event": kind, "target": target} for t, i, kind, target in self.events],
+            "signals": sorted(self.signals),
+            **self.extra,
+        }
+
+    def save(self, out_dir: str | Path) -> list[Path]:
+        """Write trial.npz (all arrays), poses.csv, events.csv and summary.json into out_dir."""
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        arrays = dict(times=self.times, poses=self.poses, gripper=self.gripper, commands=self.commands)
+        if self.prey is not None:
+            arrays["prey"] = self.prey
+        arrays.update({f"signal_{k}": v for k, v in self.signals.items()})
+        np.savez_compressed(out / "trial.npz", **arrays)
+        with open(out / "poses.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["t", "robot", "x", "y", "chassis_yaw", "turret_yaw", "gripper_status", "gripper_target",
+                             "led", "speaker", "left_cmd", "right_cmd"])
+            for k, t in enumerate(self.times):
+                for i in range(self.num_robots):
+                    x, y, yaw, tyaw = self.poses[k, i]
+                    c = self.commands[k, i]
+                    writer.writerow([f"{t:.2f}", i, f"{x:.5f}", f"{y:.5f}", f"{yaw:.5f}", f"{tyaw:.5f}",
+                                     int(self.gripper[k, i, 0]), int(self.gripper[k, i, 1]), int(c[Command.LED]),
+                                     int(c[Command.SPEAKER]), f"{c[Command.LEFT]:.4f}", f"{c[Command.RIGHT]:.4f}"])
+        with open(out / "events.csv", "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(["t", "robot", "event", "target"])
+            writer.writerows([[f"{t:.2f}", i, kind, target] for t, i, kind, target in self.events])
+        (out / "summary.json").write_text(json.dumps(self.summary(), indent=2))
+        return [out / n for n in ("trial.npz", "poses.csv", "events.csv", "summary.json")]
+
+
+class TrialRunner:
+    """Runs trials of one scenario on one diagram, built once."""
+
+    def __init__(self, scenario: Scenario, record: tuple[str, ...] = (), meshcat=None):
+        unknown = [name for name in record if name not in RECORDABLE]
+        if unknown:
+            raise ValueError(f"cannot record {', '.join(unknown)}; choose from {', '.join(RECORDABLE)}")
+        self.scenario = scenario
+        self.record = tuple(record)
+        self.simulation: Simulation = build_simulation(scenario, meshcat)
+        world = self.simulation.world
+        self.world = world
+        self.plant = world.plant
+        self.context = self.simulation.diagram.CreateDefaultContext()
+        self._prepare_template(self.context)
+        self.template = self.context.Clone()
+        self.simulator = Simulator(self.simulation.diagram, self.context)
+        self.gripper = GripperActuation(world, [s.gripper for s in self.simulation.sbots])
+        self.turret = TurretActuation(world)
+
+    def _prepare_template(self, context) -> None:
+        plant_context = self.plant.GetMyMutableContextFromRoot(context)
+        for constraint in self.world.welds.values():
+            self.plant.SetConstraintActiveStatus(plant_context, constraint, False)
+        for robot in self.world.robots:
+            for joint in robot.jaw_joints + (robot.turret_release,):
+                joint.Lock(plant_context)
+
+    # --- placing ------------------------------------------------------------------------
+    def place(self, poses: np.ndarray) -> None:
+        """Put robot i at poses[i] = (x, y, yaw) (m, m, rad), turret aligned; the prey where
+        the scenario says."""
+        plant, world = self.plant, self.world
+        plant_context = plant.GetMyMutableContextFromRoot(self.context)
+        for robot, (x, y, yaw) in zip(world.robots, poses):
+            if world.planar:
+                robot.drive_joints[0].set_translation(plant_context, x)
+                robot.drive_joints[1].set_translation(plant_context, y)
+                robot.drive_joints[2].set_angle(plant_context, yaw)
+            else:
+                X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0.0005])
+                plant.SetFreeBodyPose(plant_context, robot.chassis, X)
+        prey = self.scenario.prey
+        if prey is not None:
+            if world.planar:
+                world.prey_joints[0].set_translation(plant_context, prey.x)
+                world.prey_joints[1].set_translation(plant_context, prey.y)
+            else:
+                plant.SetFreeBodyPose(plant_context, world.prey_body, RigidTransform([prey.x, prey.y, 0.0005]))
+
+    def reset(self, seed: int) -> np.ndarray:
+        """Fresh context for a trial with `seed`; returns the placement (N x 3)."""
+        self.context.SetTimeStateAndParametersFrom(self.template)
+        self.gripper.reset()
+        self.turret.reset()
+        placement = draw_placement(self.scenario, np.random.default_rng(seed)).poses
+        self.place(placement)
+        scene_context = self.simulation.scene.GetMyMutableContextFromRoot(self.context)
+        self.simulation.scene.set_noise(scene_context, seed, self.scenario.noise)
+        return placement
+
+    # --- reading ------------------------------------------------------------------------
+    def commands(self) -> np.ndarray:
+        rows = [s.controller.GetOutputPort("commands").Eval(s.controller.GetMyContextFromRoot(self.context))
+                for s in self.simulation.sbots]
+        return np.array(rows).reshape(-1, NUM_COMMANDS)
+
+    def scene(self):
+        scene = self.simulation.scene
+        return scene.GetOutputPort("scene").Eval(scene.GetMyContextFromRoot(self.context))
+
+    def signal(self, name: str) -> np.ndarray:
+        role, port = RECORDABLE[name]
+        values = []
+        for sbot in self.simulation.sbots:
+            system = sbot.sensors[role]
+            values.append(system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(self.context)))
+        return np.array(values)
+
+    def check_divergence(self) -> str:
+        """'' if the state is sound, else why not."""
+        plant = self.plant
+        plant_context = plant.GetMyContextFromRoot(self.context)
+        state = plant.GetPositionsAndVelocities(plant_context)
+        if not np.all(np.isfinite(state)):
+            return "state is not finite (NaN or inf)"
+        velocities = plant.get_body_spatial_velocities_output_port().Eval(plant_context)
+        bodies = [r.chassis for r in self.world.robots] + ([self.world.prey_body] if self.world.prey_body else [])
+        for body in bodies:
+            speed = np.linalg.norm(velocities[int(body.index())].translational())
+            if speed > params.MAX_SPEED:
+                return f"{body.name()} of {plant.GetModelInstanceName(body.model_instance())} moves at {speed:.2f} m/s > {params.MAX_SPEED}"
+        contacts = plant.get_contact_results_output_port().Eval(plant_context)
+        for k in range(contacts.num_point_pair_contacts()):
+            depth = contacts.point_pair_contact_info(k).point_pair().depth
+            if depth > params.MAX_PENETRATION:
+                return f"penetration {depth * 1000:.1f} mm > {params.MAX_PENETRATION * 1000:.0f} mm"
+        return ""
+
+    # --- running ------------------------------------------------------------------------
+    def run(
+        self,
+        seed: int | None = None,
+        duration: float | None = None,
+        stop: Callable[["TrialRunner", int], bool] | None = None,
+        progress: Callable[[float, float], None] | None = None,
+        on_step: Callable[["TrialRunner", int], None] | None = None,
+    ) -> TrialRecord:
+        """One trial: reset with `seed` (default: the scenario's), run `duration` s (default:
+        the scenario's) or until `stop(runner, step)` is true. `on_step` is called after
+        each recorded step (replays use it); `progress(t, duration)` now and then."""
+        seed = self.scenario.seed if seed is None else int(seed)
+        duration = self.scenario.duration if duration is None else float(duration)
+        if not (duration > 0 and math.isfinite(duration)):
+            raise ValueError(f"duration must be a positive number of seconds, not {duration}")
+        started = time.perf_counter()
+        self.reset(seed)
+        self.simulator.Initialize()
+        steps = int(round(duration / params.CONTROL_PERIOD))
+        n = self.world.num_robots
+        times, poses, prey, grip, commands = [], [], [], [], []
+        signals = {name: [] for name in self.record}
+        events = []
+        status, failure = "ok", ""
+        for k in range(steps + 1):
+            t = k * params.CONTROL_PERIOD
+            scene = self.scene()
+            command = self.commands()
+            times.append(t)
+            poses.append(np.column_stack([scene.robot_xy, scene.chassis_yaw, scene.turret_yaw]))
+            if scene.prey_xy is not None:
+                prey.append(self._prey_pose())
+            grip.append([self.gripper.status(self.context, i) for i in range(n)])
+            commands.append(command)
+            for name in self.record:
+                signals[name].append(self.signal(name))
+            if on_step is not None:
+                on_step(self, k)
+            failure = self.check_divergence()
+            if failure:
+                status = "diverged"
+                break
+            if k == steps or (stop is not None and stop(self, k)):
+                break
+            events += [(t, i, kind, target) for i, kind, target in self.gripper.step(self.context, command)]
+            self.turret.step(self.context, command)
+            try:
+                self.simulator.AdvanceTo(round((k + 1) * params.CONTROL_PERIOD, 9))
+            except RuntimeError as error:
+                status, failure = "diverged", f"solver failed at t={t:.2f} s: {error}"
+                break
+            if progress is not None and k % 50 == 0:
+                progress(t, duration)
+        record = TrialRecord(
+            seed=seed,
+            profile=self.scenario.profile,
+            num_robots=n,
+            times=np.array(times),
+            poses=np.array(poses).reshape(len(times), n, 4),
+            prey=np.array(prey) if prey else None,
+            gripper=np.array(grip, dtype=float).reshape(len(times), n, 2),
+            commands=np.array(commands).reshape(len(times), n, NUM_COMMANDS),
+            signals={name: np.array(v) for name, v in signals.items()},
+            events=events,
+            final_edges=self.gripper.connection_graph(self.context),
+            status=status,
+            failure=failure,
+            wall_s=time.perf_counter() - started,
+        )
+        return record
+
+    def _prey_pose(self) -> np.ndarray:
+        plant_context = self.plant.GetMyContextFromRoot(self.context)
+        X = self.plant.EvalBodyPoseInWorld(plant_context, self.world.prey_body)
+        R = X.rotation().matrix()
+        return np.array([X.translation()[0], X.translation()[1], math.atan2(R[1, 0], R[0, 0])])

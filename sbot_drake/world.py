@@ -1,0 +1,201 @@
+"""The physical world: one MultibodyPlant + SceneGraph holding the s-bots, the prey and the arena.
+
+`add_world(builder, scenario)` parses the models of `models/sdf/`, adds the drive, turret and
+prey-friction actuators (SAP's implicit PD actuators: velocity servos whose effort saturates,
+see docs/CHOICES.md), declares one weld constraint per (gripper, target ring) pair, and
+returns a `World` of handles. Nothing here knows about sensors or controllers.
+
+The planar profiles drive each chassis through prismatic x, y and revolute yaw joints whose
+velocity servos are fed the treels' kinematics (actuators/drive.py); the 3d profile drives
+two wheel joints and lets contact with the ground do the rest.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.geometry import AddContactMaterial, CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties
+from pydrake.math import RigidTransform
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from pydrake.multibody.tree import ModelInstanceIndex, PdControllerGains
+
+from sbot_drake import params
+from sbot_drake.arenas import Arena
+from sbot_drake.models import arena_sdf, prey_sdf, sbot_sdf
+from sbot_drake.scenario import Scenario
+
+PREY = "prey"  # target key of the prey in World.welds
+
+
+@dataclass
+class RobotHandles:
+    """Indices into the plant for one s-bot."""
+
+    name: str
+    instance: ModelInstanceIndex
+    chassis: object  # RigidBody
+    turret: object
+    jaw: object
+    turret_joint: object  # RevoluteJoint with the turret motor (chassis -> turret_base)
+    turret_release: object  # passive RevoluteJoint (turret_base -> turret), locked unless free
+    jaw_joints: tuple  # (jaw_x, jaw_y, jaw_yaw)
+    drive_joints: tuple  # planar: (x, y, yaw); 3d: (wheel_left, wheel_right)
+    turret_actuator: object  # JointActuator
+    drive_actuators: tuple
+    # Position of each joint's coordinate in this instance's state vector [q; v]:
+    q_index: dict = field(default_factory=dict)
+
+
+@dataclass
+class World:
+    scenario: Scenario
+    arena: Arena
+    plant: object
+    scene_graph: object
+    robots: list[RobotHandles]
+    prey_instance: ModelInstanceIndex | None
+    prey_body: object | None
+    prey_joints: tuple  # planar: (x, y, yaw); 3d: () (free body)
+    welds: dict  # (gripper robot index, target robot index or PREY) -> MultibodyConstraintId
+    collision_geometries: dict  # robot index or PREY -> tuple of GeometryId
+
+    @property
+    def num_robots(self) -> int:
+        return len(self.robots)
+
+    @property
+    def planar(self) -> bool:
+        return self.scenario.model_profile == "planar"
+
+    def target_body(self, target):
+        return self.prey_body if target == PREY else self.robots[target].turret
+
+
+def _add_actuator(plant, joint, effort: float, kp: float, kd: float):
+    actuator = plant.AddJointActuator(f"{joint.name()}_motor", joint, effort)
+    actuator.set_controller_gains(PdControllerGains(p=kp, d=kd))
+    return actuator
+
+
+def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
+    name = f"sbot{index}"
+    text = sbot_sdf(profile).replace('<model name="sbot">', f'<model name="{name}">', 1)
+    (instance,) = parser.AddModelsFromString(text, "sdf")
+    joint = lambda n: plant.GetJointByName(n, instance)  # noqa: E731
+    turret_joint = joint("turret_joint")
+    turret_actuator = _add_actuator(plant, turret_joint, params.TURRET_TORQUE_LIMIT, params.TURRET_KP, params.TURRET_KD)
+    if profile == "planar":
+        drive_joints = (joint("x"), joint("y"), joint("yaw"))
+        drive_actuators = tuple(
+            _add_actuator(plant, j, effort, 0.0, gain)
+            for j, effort, gain in zip(
+                drive_joints,
+                (params.DRIVE_FORCE_LIMIT, params.DRIVE_FORCE_LIMIT, params.DRIVE_TORQUE_LIMIT),
+                (params.DRIVE_VELOCITY_GAIN, params.DRIVE_VELOCITY_GAIN, params.DRIVE_YAW_GAIN),
+            )
+        )
+    else:
+        drive_joints = (joint("wheel_left_joint"), joint("wheel_right_joint"))
+        # Per wheel: force K_v/2 (v_cmd - v) at the rim, so torque gain K_v/2 r^2 (N m s/rad).
+        r = params.WHEEL_RADIUS
+        drive_actuators = tuple(
+            _add_actuator(plant, j, params.DRIVE_FORCE_LIMIT / 2 * r, 0.0, params.DRIVE_VELOCITY_GAIN / 2 * r * r)
+            for j in drive_joints
+        )
+    return RobotHandles(
+        name=name,
+        instance=instance,
+        chassis=plant.GetBodyByName("chassis", instance),
+        turret=plant.GetBodyByName("turret", instance),
+        jaw=plant.GetBodyByName("jaw", instance),
+        turret_joint=turret_joint,
+        turret_release=joint("turret_release"),
+        jaw_joints=(joint("jaw_x"), joint("jaw_y"), joint("jaw_yaw")),
+        drive_joints=drive_joints,
+        turret_actuator=turret_actuator,
+        drive_actuators=drive_actuators,
+    )
+
+
+def _add_prey(plant, parser, profile: str):
+    (instance,) = parser.AddModelsFromString(prey_sdf(profile), "sdf")
+    body = plant.GetBodyByName("prey", instance)
+    if profile != "planar":
+        return instance, body, ()
+    joints = tuple(plant.GetJointByName(n, instance) for n in ("x", "y", "yaw"))
+    # Coulomb friction with the floor as a velocity servo to rest saturated at mu m g.
+    for j, effort in zip(joints, (params.PREY_FRICTION_FORCE, params.PREY_FRICTION_FORCE, params.PREY_YAW_FRICTION_TORQUE)):
+        gain = params.PREY_VELOCITY_GAIN * (1.0 if j.name() != "yaw" else params.PREY_RADIUS**2)
+        _add_actuator(plant, j, effort, 0.0, gain)
+    return instance, body, joints
+
+
+def _add_ground(plant):
+    """3d profile only: the floor the wheels, casters and the prey rest on. Returns its id."""
+    properties = ProximityProperties()
+    AddContactMaterial(
+        dissipation=params.CONTACT_DISSIPATION,
+        point_stiffness=params.CONTACT_STIFFNESS * 5,
+        friction=CoulombFriction(1.0, 1.0),  # geometric mean with each body's own mu
+        properties=properties,
+    )
+    return plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", properties)
+
+
+def add_world(builder, scenario: Scenario) -> World:
+    """Add plant and scene graph for `scenario` to `builder`; returns handles (plant finalized)."""
+    profile = scenario.model_profile
+    config = MultibodyPlantConfig(
+        time_step=scenario.time_step,
+        discrete_contact_approximation="lagged",
+        contact_model="point",
+    )
+    plant, scene_graph = AddMultibodyPlant(config, builder)
+    parser = Parser(plant)
+    arena = scenario.arena_model()
+    parser.AddModelsFromString(arena_sdf(arena), "sdf")
+    robots = [_add_robot(plant, parser, i, profile) for i in range(scenario.num_robots)]
+    prey_instance = prey_body = None
+    prey_joints = ()
+    if scenario.prey is not None:
+        prey_instance, prey_body, prey_joints = _add_prey(plant, parser, profile)
+    ground = _add_ground(plant) if profile == "3d" else None
+
+    # One weld per (gripper, target) pair, declared before Finalize (SAP needs it so) and
+    # switched off in every new context; the jaw frame coincides with the target body's
+    # frame once the jaw joints are set to the relative pose (actuators/gripper.py).
+    welds = {}
+    targets = list(range(len(robots))) + ([PREY] if prey_body is not None else [])
+    for i, robot in enumerate(robots):
+        for target in targets:
+            if target == i:
+                continue
+            body = prey_body if target == PREY else robots[target].turret
+            welds[(i, target)] = plant.AddWeldConstraint(robot.jaw, RigidTransform(), body, RigidTransform())
+    plant.Finalize()
+
+    # Where each single-dof joint's coordinate sits in its instance's q (and v) vector.
+    all_positions = np.arange(plant.num_positions(), dtype=float)
+    for robot in robots:
+        positions = plant.GetPositionsFromArray(robot.instance, all_positions)
+        for j in plant.GetJointIndices(robot.instance):
+            joint = plant.get_joint(j)
+            if joint.num_positions() == 1:
+                robot.q_index[joint.name()] = int(np.flatnonzero(positions == joint.position_start())[0])
+
+    collision_geometries = {}
+    for i, robot in enumerate(robots):
+        collision_geometries[i] = tuple(plant.GetCollisionGeometriesForBody(robot.turret))
+    if prey_body is not None:
+        collision_geometries[PREY] = tuple(plant.GetCollisionGeometriesForBody(prey_body))
+    manager = scene_graph.collision_filter_manager()
+    for robot in robots:  # an s-bot's own parts never collide with each other
+        parts = [g for b in plant.GetBodyIndices(robot.instance) for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+        manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(parts)))
+    if ground is not None:
+        # The rings' spheres stand for vertical cylinders and dip below the floor; only
+        # wheels, casters and the prey's base touch it.
+        rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
+        manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
+    return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)
