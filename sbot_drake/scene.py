@@ -120,8 +120,11 @@ class Scene:
         lights: light sources.
         zones: temperature zones; later zones win where zones overlap.
         default_temperature: temperature outside every zone (1 high, 0 low).
-        noise: (N, NOISE_WIDTH) uniform draws in [-1, 1]; zeros when noise is off.
+        noise: (N, NOISE_WIDTH) uniform draws in [-1, 1]; zeros when noise is off. When None
+            and `noise_seed` is set, drawn on first use with draw_noise(noise_seed, step, N),
+            so a step at which no sensor is read costs no draw.
         noise_enabled: whether sensors add noise.
+        noise_seed: the trial's seed for the lazy draw.
     """
 
     time: float
@@ -141,6 +144,7 @@ class Scene:
     default_temperature: int = 1
     noise: np.ndarray | None = None
     noise_enabled: bool = False
+    noise_seed: int | None = None
 
     @property
     def num_robots(self) -> int:
@@ -149,8 +153,12 @@ class Scene:
     def noise_for(self, robot: int, channel: str) -> np.ndarray:
         """Uniform draws in [-1, 1] of `robot` for sensor `channel`; zeros if noise is off."""
         block = NOISE_SLICES[channel]
-        if not self.noise_enabled or self.noise is None:
+        if not self.noise_enabled:
             return np.zeros(block.stop - block.start)
+        if self.noise is None:
+            if self.noise_seed is None:
+                return np.zeros(block.stop - block.start)
+            self.noise = draw_noise(self.noise_seed, self.step, self.num_robots)
         return self.noise[robot, block]
 
     def circles(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -2,7 +2,7 @@
 commands, turned into one `Scene` that every sensor reads.
 
 Numeric parameters (set per trial by the trial runner): the noise seed and whether noise is
-on. Noise for all sensors of all robots is drawn here once per control step
+on. Noise for all sensors of all robots is drawn once per control step, on first use
 (`scene.draw_noise`), keyed by (seed, step), so it does not depend on evaluation order.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sbot_drake import params
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
-from sbot_drake.scene import Colour, Light, Scene, TemperatureZone, draw_noise
+from sbot_drake.scene import Colour, Light, Scene, TemperatureZone
 
 SEED, NOISE_ON = 0, 1  # indices into the numeric parameter
 
@@ -79,8 +79,8 @@ class SceneSnapshot(LeafSystem):
                 led=commands[:, Command.LED].astype(int),
                 speaker=commands[:, Command.SPEAKER] > 0.5,
                 prey_xy=None if self._prey is None else poses[self._prey].translation()[:2].copy(),
-                noise=draw_noise(int(parameter[SEED]), step, len(xy)) if noise_on else None,
                 noise_enabled=noise_on,
+                noise_seed=int(parameter[SEED]),
                 **self._static,
             )
         )

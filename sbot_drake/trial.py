@@ -138,6 +138,19 @@ class TrialRunner:
         self.simulator = Simulator(self.simulation.diagram, self.context)
         self.gripper = GripperActuation(world, [s.gripper for s in self.simulation.sbots])
         self.turret = TurretActuation(world)
+        self._translation_v = self._translational_velocity_indices()
+
+    def _translational_velocity_indices(self) -> np.ndarray:
+        """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
+        plant, world = self.plant, self.world
+        rows = []
+        if world.planar:
+            joints = [r.drive_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
+            rows = [[j.velocity_start() for j in pair] for pair in joints]
+        else:
+            bodies = [r.chassis for r in world.robots] + ([world.prey_body] if world.prey_body is not None else [])
+            rows = [[b.floating_velocities_start_in_v() + 3, b.floating_velocities_start_in_v() + 4] for b in bodies]
+        return np.array(rows, dtype=int).reshape(-1, 2)
 
     def _prepare_template(self, context) -> None:
         plant_context = self.plant.GetMyMutableContextFromRoot(context)
@@ -205,12 +218,12 @@ class TrialRunner:
         state = plant.GetPositionsAndVelocities(plant_context)
         if not np.all(np.isfinite(state)):
             return "state is not finite (NaN or inf)"
-        velocities = plant.get_body_spatial_velocities_output_port().Eval(plant_context)
-        bodies = [r.chassis for r in self.world.robots] + ([self.world.prey_body] if self.world.prey_body else [])
-        for body in bodies:
-            speed = np.linalg.norm(velocities[int(body.index())].translational())
-            if speed > params.MAX_SPEED:
-                return f"{body.name()} of {plant.GetModelInstanceName(body.model_instance())} moves at {speed:.2f} m/s > {params.MAX_SPEED}"
+        v = plant.GetVelocities(plant_context)
+        speeds = np.hypot(v[self._translation_v[:, 0]], v[self._translation_v[:, 1]])
+        if len(speeds) and speeds.max() > params.MAX_SPEED:
+            k = int(np.argmax(speeds))
+            who = self.world.robots[k].name if k < self.world.num_robots else "prey"
+            return f"{who} moves at {speeds[k]:.2f} m/s > {params.MAX_SPEED} m/s"
         contacts = plant.get_contact_results_output_port().Eval(plant_context)
         for k in range(contacts.num_point_pair_contacts()):
             depth = contacts.point_pair_contact_info(k).point_pair().depth
@@ -251,7 +264,7 @@ class TrialRunner:
             poses.append(np.column_stack([scene.robot_xy, scene.chassis_yaw, scene.turret_yaw]))
             if scene.prey_xy is not None:
                 prey.append(self._prey_pose())
-            grip.append([self.gripper.status(self.context, i) for i in range(n)])
+            grip.append(self.gripper.statuses(self.context))
             commands.append(command)
             for name in self.record:
                 signals[name].append(self.signal(name))

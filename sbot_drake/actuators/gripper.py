@@ -108,6 +108,12 @@ class GripperActuation:
         status, target = gripper.GetMyContextFromRoot(root_context).get_discrete_state(gripper.state_index).value()
         return GripperStatus(int(status)), int(target)
 
+    def statuses(self, root_context) -> np.ndarray:
+        """(N, 2) array of [status, target] for every gripper."""
+        return np.array([
+            g.GetMyContextFromRoot(root_context).get_discrete_state(g.state_index).value() for g in self.grippers
+        ]).reshape(-1, 2)
+
     def _set_status(self, root_context, i: int, status: GripperStatus, target: int) -> None:
         gripper = self.grippers[i]
         state = gripper.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(gripper.state_index)
@@ -116,9 +122,12 @@ class GripperActuation:
     def step(self, root_context, commands: np.ndarray) -> list[tuple]:
         """Apply `commands` (N x NUM_COMMANDS); returns events (i, 'connect'|'release'|'miss', target)."""
         events = []
+        current = self.statuses(root_context)
         for i in range(self.world.num_robots):
             close = commands[i, Command.GRIPPER_CLOSE] > 0.5
-            status, target = self.status(root_context, i)
+            status, target = GripperStatus(int(current[i, 0])), int(current[i, 1])
+            if status == GripperStatus.OPEN and not close:
+                continue
             if status == GripperStatus.CLOSED_EMPTY:
                 self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)
                 status = GripperStatus.OPEN
@@ -181,9 +190,5 @@ class GripperActuation:
 
     def connection_graph(self, root_context) -> list[tuple[int, int]]:
         """Edges (gripper robot, gripped target: robot index or N for the prey)."""
-        edges = []
-        for i in range(self.world.num_robots):
-            status, target = self.status(root_context, i)
-            if status == GripperStatus.CONNECTED:
-                edges.append((i, target))
-        return edges
+        current = self.statuses(root_context)
+        return [(i, int(t)) for i, (s, t) in enumerate(current) if s == GripperStatus.CONNECTED]
