@@ -1,0 +1,70 @@
+"""Light sensors around the turret.
+
+`LIGHT_COUNT` sensors evenly spaced around the turret: sensor k's axis points along
+turret_yaw + 2 pi k / LIGHT_COUNT. Reading of sensor k (sensor units):
+    sum over lights of intensity * max(0, cos(angle between the axis and the light)) / d^2,
+with d (m) the distance from the robot's centre to the light, floored at SBOT_RADIUS; the
+cosine law gives each sensor a half-plane of view (`LIGHT_APERTURE`), and the intensity
+falls quadratically with distance [paper Sec. 5.1.1]. The sum is clipped to
+[0, LIGHT_SATURATION], noise within NOISE_FRACTION of the saturation is added and the
+result clipped again (`base.add_noise`). Lights are not occluded (the bulbs of Exp. 2 are
+"perceived from anywhere within the corridor").
+
+Exp. 2 uses two of these sensors, "those light sensors which at any time happen to be at a
+specific orientation with respect to the chassis" (Sec. 5.1.1): `front_back` returns the
+readings of the sensors whose axes are at that moment closest to the chassis front and back.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sbot_drake.params import LIGHT_COUNT, LIGHT_SATURATION, SBOT_RADIUS
+from sbot_drake.scene import Scene
+from sbot_drake.sensors.base import SceneSensor, add_noise
+
+_SENSOR_SPACING = 2 * np.pi / LIGHT_COUNT  # rad
+_SENSOR_ANGLES = _SENSOR_SPACING * np.arange(LIGHT_COUNT)  # rad, turret frame
+
+
+def light(scene: Scene, i: int) -> np.ndarray:
+    """(LIGHT_COUNT,) readings in [0, LIGHT_SATURATION] of robot `i`'s light sensors."""
+    if scene.lights:
+        light_xy = np.array([source.xy for source in scene.lights], dtype=float)
+        intensity = np.array([source.intensity for source in scene.lights], dtype=float)
+        offsets = light_xy - scene.robot_xy[i]  # (L, 2)
+        distance = np.maximum(np.hypot(offsets[:, 0], offsets[:, 1]), SBOT_RADIUS)
+        direction = np.arctan2(offsets[:, 1], offsets[:, 0])
+        axes = scene.turret_yaw[i] + _SENSOR_ANGLES  # (LIGHT_COUNT,)
+        gain = np.maximum(0.0, np.cos(direction[None, :] - axes[:, None]))  # (LIGHT_COUNT, L)
+        reading = gain @ (intensity / distance**2)
+    else:
+        reading = np.zeros(LIGHT_COUNT)
+    return add_noise(reading, scene.noise_for(i, "light"), LIGHT_SATURATION)
+
+
+def front_back_indices(chassis_yaw: float, turret_yaw: float) -> tuple[int, int]:
+    """(front, back): the light sensors whose axes are nearest the chassis front and back.
+
+    `chassis_yaw` and `turret_yaw` in rad, world frame.
+    """
+    front = int(np.round((chassis_yaw - turret_yaw) / _SENSOR_SPACING)) % LIGHT_COUNT
+    back = int(np.round((chassis_yaw + np.pi - turret_yaw) / _SENSOR_SPACING)) % LIGHT_COUNT
+    return front, back
+
+
+def front_back(scene: Scene, i: int) -> np.ndarray:
+    """(2,) readings of robot `i`'s light sensors nearest to its chassis front and back."""
+    return light(scene, i)[list(front_back_indices(scene.chassis_yaw[i], scene.turret_yaw[i]))]
+
+
+class LightSensors(SceneSensor):
+    """Light sensors of s-bot `robot_index`.
+
+    Input "scene"; outputs "light" (LIGHT_COUNT, turret order) and "front_back" (2: the
+    sensors nearest the chassis front and back), sensor units in [0, LIGHT_SATURATION].
+    """
+
+    def __init__(self, robot_index: int):
+        super().__init__(robot_index, "light")
+        self.DeclareSceneVectorOutput("light", LIGHT_COUNT, light)
+        self.DeclareSceneVectorOutput("front_back", 2, front_back)
