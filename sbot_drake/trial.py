@@ -257,7 +257,7 @@ class TrialRunner:
         events = []
         status, failure = "ok", ""
         for k in range(steps + 1):
-            t = k * params.CONTROL_PERIOD
+            t = round(k * params.CONTROL_PERIOD, 9)
             scene = self.scene()
             command = self.commands()
             times.append(t)

@@ -1,0 +1,62 @@
+"""Graphviz export (graphviz.py): the whole world and one s-bot's cluster, by system name."""
+import shutil
+from pathlib import Path
+
+import pytest
+
+from conftest import scenario
+from sbot_drake.graphviz import export_diagrams
+from sbot_drake.scenario import load_scenario
+
+SMALL = """
+    profile: fast
+    arena: empty
+    prey: {x: 0.5, y: 0}
+    robots:
+      - {x: 0, y: 0}
+      - {x: -0.5, y: 0}
+"""
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    out = tmp_path_factory.mktemp("diagrams")
+    return out, export_diagrams(scenario(SMALL), out)
+
+
+def test_world_diagram_names_every_system(exported):
+    out, _ = exported
+    text = (out / "world.dot").read_text()
+    assert text.startswith("digraph")
+    for name in ("plant", "world/scene", "sbot0/traction", "sbot0/controller", "sbot1/gripper", "prey/friction_setpoint"):
+        assert f"name={name}" in text, name
+
+
+def test_sbot_diagram_is_robot_zero_and_its_neighbours(exported):
+    out, _ = exported
+    text = (out / "sbot0.dot").read_text()
+    assert text.startswith("digraph sbot0")
+    for name in ("sbot0/traction", "sbot0/camera", "sbot0/controller", "sbot0/drive", "plant", "world/scene"):
+        assert name in text, name
+    assert "sbot1" not in text  # neither robot 1's systems nor its plant ports
+    # The drive feeds the plant's desired state, the controller feeds the scene's commands.
+    assert "sbot0_desired_state" in text and "sbot0_commands" in text and "reaction_forces" in text
+
+
+def test_svg_written_when_dot_exists(exported):
+    out, written = exported
+    names = {path.name for path in written}
+    assert {"world.dot", "sbot0.dot"} <= names
+    if shutil.which("dot") is None:
+        pytest.skip("Graphviz dot not installed")
+    for stem in ("world", "sbot0"):
+        svg = out / f"{stem}.svg"
+        assert svg in written and svg.read_text().lstrip().startswith("<?xml")
+
+
+def test_committed_sbot_diagram_is_the_demo_export(tmp_path):
+    """diagrams/ holds the demo's export (regenerate with `sbot-drake diagram`). Only sbot0.dot
+    is compared: world.dot carries Drake's system ids, which depend on what the process built before."""
+    root = Path(__file__).resolve().parent.parent
+    export_diagrams(load_scenario(root / "experiments" / "scenarios" / "demo.yaml"), tmp_path)
+    assert (tmp_path / "sbot0.dot").read_text() == (root / "diagrams" / "sbot0.dot").read_text()
