@@ -1,0 +1,45 @@
+"""The benchmark runs end to end in --quick mode and writes every case with finite,
+positive figures. Speed is reported by the benchmark, never asserted here."""
+import json
+import math
+
+import pytest
+
+from sbot_drake import bench
+
+CASE_KEYS = ("case", "robots", "profile", "sim_s", "wall_s", "realtime_factor", "bare_plant_wall_s",
+             "overhead_ratio", "peak_rss_mb", "build_s", "cost_per_robot_ms_per_sim_s")
+POSITIVE = ("sim_s", "wall_s", "realtime_factor", "bare_plant_wall_s", "overhead_ratio", "peak_rss_mb", "build_s",
+            "cost_per_robot_ms_per_sim_s")
+
+
+def _positive_finite(value) -> bool:
+    return isinstance(value, (int, float)) and math.isfinite(value) and value > 0
+
+
+def test_scenes_are_valid_and_do_not_overlap():
+    for case in bench.CASES:
+        scenario = bench.scenario_for(case, 1.0)  # validate() raises on overlaps
+        assert scenario.num_robots == case.robots
+        assert (scenario.prey is not None) == case.prey
+        assert scenario.noise
+
+
+def test_quick_benchmark_writes_every_case(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert bench.main(["--quick", "--json", str(out)]) == 0
+    rows = {row["case"]: row for row in json.loads(out.read_text())}
+    assert set(rows) == {case.name for case in bench.CASES} | {bench.MEMORY_CASE}
+    for case in bench.CASES:
+        row = rows[case.name]
+        assert all(key in row for key in CASE_KEYS), row
+        assert (row["robots"], row["profile"]) == (case.robots, case.profile)
+        assert all(_positive_finite(row[key]) for key in POSITIVE), row
+        assert row["sim_s"] == pytest.approx(case.sim_s / bench.QUICK_DIVISOR)
+        assert row["status"] == "ok", row["failure"]
+    memory = rows[bench.MEMORY_CASE]
+    assert memory["trials"] == bench.MEMORY_TRIALS_QUICK
+    assert math.isfinite(memory["growth_mb"])
+    assert _positive_finite(memory["peak_rss_mb"])
+    printed = capsys.readouterr().out
+    assert all(case.name in printed for case in bench.CASES) and "growth" in printed
