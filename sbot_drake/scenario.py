@@ -13,19 +13,20 @@ Example (see experiments/scenarios/demo.yaml):
     arena: transport
     prey: {x: 0.0, y: 0.0}
     robots:
-      - {x: -0.4, y: 0.0, yaw_deg: 0, led: blue,
+      - {x: -0.4, y: 0.0, yaw_deg: 0,
          controller: {schedule: [{t: 0, left: 6.5, right: 6.5}]}}
     random_robots:
       - {count: 3, x_min: -1, x_max: 1, y_min: -1, y_max: 1}
 """
 import dataclasses
 import math
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import List, Optional
 
 import numpy as np
-from pydrake.common.yaml import yaml_load_typed
+from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 
 from sbot_drake import params
 from sbot_drake.arenas import ARENAS, Arena, LightSource, Wall, Zone
@@ -167,11 +168,54 @@ class Scenario:
         )
 
 
+def _type_error(data, schema, where: str) -> Optional[str]:
+    """Path and complaint of the first value in `data` that does not fit `schema`, or None.
+
+    Drake's loader reports some type errors without the field ("could not convert string
+    to float"); this walk finds the field so the message can name it.
+    """
+    if typing.get_origin(schema) is typing.Union:  # Optional[T]
+        if data is None:
+            return None
+        schema = next(a for a in typing.get_args(schema) if a is not type(None))
+    if dataclasses.is_dataclass(schema):
+        if not isinstance(data, dict):
+            return f"{where or 'scenario'}: expected a mapping, not {data!r}"
+        hints = typing.get_type_hints(schema)
+        for name, value in data.items():
+            if name in hints:
+                problem = _type_error(value, hints[name], f"{where}.{name}" if where else name)
+                if problem:
+                    return problem
+        return None
+    if typing.get_origin(schema) is list:
+        if not isinstance(data, list):
+            return f"{where}: expected a list, not {data!r}"
+        (item,) = typing.get_args(schema)
+        for k, value in enumerate(data):
+            problem = _type_error(value, item, f"{where}[{k}]")
+            if problem:
+                return problem
+        return None
+    if schema in (int, float) and (isinstance(data, bool) or not isinstance(data, (int, float))):
+        return f"{where}: expected a number, not {data!r}"
+    if schema is str and not isinstance(data, str):
+        return f"{where}: expected a string, not {data!r} (quote words YAML reads as booleans, e.g. 'off')"
+    return None
+
+
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Parse and validate scenario YAML text; raises ScenarioError naming the problem."""
     try:
+        data = yaml_load_data(text)
+    except Exception as error:
+        raise ScenarioError(f"{source}: not valid YAML: {error}") from None
+    problem = _type_error(data, Scenario, "") if data is not None else None
+    if problem:
+        raise ScenarioError(f"{source}: {problem}")
+    try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
-    except Exception as error:  # Drake raises RuntimeError/TypeError with the field name
+    except Exception as error:  # e.g. an unknown field: Drake's message names it
         raise ScenarioError(f"{source}: {error}") from None
     validate(scenario, source)
     return scenario
