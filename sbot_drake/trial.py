@@ -224,11 +224,12 @@ class TrialRunner:
             k = int(np.argmax(speeds))
             who = self.world.robots[k].name if k < self.world.num_robots else "prey"
             return f"{who} moves at {speeds[k]:.2f} m/s > {params.MAX_SPEED} m/s"
-        contacts = plant.get_contact_results_output_port().Eval(plant_context)
-        for k in range(contacts.num_point_pair_contacts()):
-            depth = contacts.point_pair_contact_info(k).point_pair().depth
-            if depth > params.MAX_PENETRATION:
-                return f"penetration {depth * 1000:.1f} mm > {params.MAX_PENETRATION * 1000:.0f} mm"
+        # From the current geometry, not the plant's sampled contact results (those lag a
+        # plant step and are empty at t = 0, missing robots placed overlapping).
+        query = plant.get_geometry_query_input_port().Eval(plant_context)
+        depths = [pair.depth for pair in query.ComputePointPairPenetration()]
+        if depths and max(depths) > params.MAX_PENETRATION:
+            return f"penetration {max(depths) * 1000:.1f} mm > {params.MAX_PENETRATION * 1000:.0f} mm"
         return ""
 
     # --- running ------------------------------------------------------------------------
