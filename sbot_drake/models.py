@@ -135,6 +135,7 @@ def _turret_and_jaw() -> str:
     tiny_links = "".join(
         f'<link name="{n}">{_tiny_inertial()}</link>' for n in ("turret_base", "jaw_link_x", "jaw_link_y", "jaw")
     )
+
     joints = (
         _joint("turret_joint", "revolute", "chassis", "turret_base", (0, 0, 1))
         + _joint("turret_release", "revolute", "turret_base", "turret", (0, 0, 1), params.TURRET_FREE_DAMPING)
@@ -173,7 +174,9 @@ def sbot_sdf(profile: str) -> str:
             f'<link name="wheel_{side}">{_pose(y=sign * params.AXLE_TRACK / 2, z=wr)}'
             + _cylinder_inertial(wheel_mass, wr, 0.015, 0.0, roll=math.pi / 2)
             + _visual("wheel", _cylinder(wr, 0.015), _pose(roll=math.pi / 2), DARK)
-            + _collision("wheel", _cylinder(wr, 0.015), _pose(roll=math.pi / 2), params.TRACTION_FRICTION)
+            # A sphere touches the floor at one point under the axle; a cylinder would rock
+            # between its rim edges and make the traction sensor chatter.
+            + _collision("wheel", _sphere(wr), _pose(), params.TRACTION_FRICTION)
             + "</link>"
             + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
             for side, sign in (("left", 1), ("right", -1))
