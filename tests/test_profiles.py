@@ -1,0 +1,88 @@
+"""The fidelity profiles agree: planar (SAP, dt 0.01 s), fast (dt 0.1 s) and 3d (wheels on
+a floor, dt 0.01 s) give the same drive kinematics and the same pull; the 3d s-bot stays
+upright.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned
+
+PROFILES = ("planar", "fast", "3d")
+TOLERANCE = {"planar": 0.01, "fast": 0.01, "3d": 0.05}  # relative
+
+
+def _drive_and_spin(profile: str) -> str:
+    # sbot0 drives straight at full speed; sbot1, 1 m away, spins on the spot.
+    return f"""
+        profile: {profile}
+        duration: 2
+        noise: false
+        robots:
+          - {{x: 0, y: 0, yaw_deg: -60, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
+          - {{x: 0, y: 1, controller: {{schedule: [{{t: 0, left: -6.5, right: 6.5}}]}}}}
+    """
+
+
+@pytest.mark.parametrize("profile", PROFILES)
+def test_same_kinematics_in_every_profile(profile):
+    # v = r 6.5 = 0.15 m/s; omega = 2 r 6.5 / L = 3 rad/s, the centre fixed.
+    _, record = run_script(_drive_and_spin(profile))
+    assert mean_speed(record, 0, 1.0, 2.0) == pytest.approx(V_MAX, rel=TOLERANCE[profile])
+    assert turned(record, 1, 1.0, 2.0) / 1.0 == pytest.approx(3.0, rel=TOLERANCE[profile])
+    assert np.abs(record.poses[:, 1, :2] - [0, 1]).max() < 2e-3
+
+
+@pytest.fixture(scope="module", params=PROFILES)
+def pull(request):
+    """sbot0 grips sbot1 (yaw 0: dragged backwards along its own heading, so in 3d its
+    wheel servos resist as the planar servos do) and backs away; one trial per profile."""
+    _, record = run_script(pulling_pairs([0.0], profile=request.param, duration=3.5))
+    assert record.final_edges == [(0, 1)]
+    return request.param, record
+
+
+def test_same_pull_in_every_profile(pull):
+    # K_v (-v_max - v) + K_v (-v) = 0 -> both move at v_max / 2 = 0.075 m/s.
+    profile, record = pull
+    for robot in (0, 1):
+        assert mean_speed(record, robot, 2.0, 3.5) == pytest.approx(V_MAX / 2, rel=TOLERANCE[profile])
+
+
+def test_connection_is_rigid_in_every_profile(pull, request):
+    # "Rigid when firm" (Sec. 3): under the 2.52 N pull the centres stay GRIP_DISTANCE
+    # apart within 2 mm.
+    profile, record = pull
+    if profile == "fast":
+        # Known limitation (docs/CHOICES.md): SAP's near-rigid weld gives with dt^2; at
+        # dt = 0.1 s it stretches ~2 cm under this pull. Strict: fixing it must show here.
+        request.applymarker(pytest.mark.xfail(strict=True, reason="SAP weld compliance at dt = 0.1 s"))
+    stretch = distance(record, 0, 1) - GRIP_DISTANCE
+    assert np.abs(stretch).max() < 2e-3, f"{profile}: the connection stretches {stretch.max() * 1000:.1f} mm"
+
+
+def test_3d_robot_stays_upright():
+    # Straight, spinning, arcing and stopping: the chassis' z axis stays within 3 deg of
+    # vertical and its origin on the floor (within 2 mm), checked at every control step.
+    tilts, heights = [], []
+
+    def on_step(runner, k):
+        plant = runner.plant
+        context = plant.GetMyContextFromRoot(runner.context)
+        for robot in runner.world.robots:
+            X = plant.EvalBodyPoseInWorld(context, robot.chassis)
+            tilts.append(math.degrees(math.acos(min(1.0, X.rotation().matrix()[2, 2]))))
+            heights.append(X.translation()[2])
+
+    run_script("""
+        profile: 3d
+        duration: 4
+        noise: false
+        robots:
+          - {x: 0, y: 0, controller: {schedule: [{t: 0, left: 6.5, right: 6.5}, {t: 1, left: -6.5, right: 6.5},
+              {t: 2, left: 6.5, right: 2}, {t: 3, left: 0, right: 0}]}}
+    """, on_step=on_step)
+    assert len(tilts) == step(4.0) + 1
+    assert max(tilts) < 3.0
+    assert np.abs(heights).max() < 2e-3
