@@ -1,4 +1,5 @@
-"""The whole world's diagram: plant + scene snapshot + one cluster per s-bot.
+"""The whole world's diagram: plant + scene snapshot + one cluster per s-bot + the
+connection graph (world/connections).
 
 `build_simulation(scenario)` is what the trial runner, the CLI and the benchmark use;
 `build_bare_plant(scenario)` is the same scene with no sensors and no controllers (constant
@@ -12,6 +13,7 @@ import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
+from sbot_drake.actuators.gripper import ConnectionGraph
 from sbot_drake.sbot import SbotSystems, add_sbot
 from sbot_drake.scenario import Scenario
 from sbot_drake.snapshot import SceneSnapshot
@@ -25,6 +27,7 @@ class Simulation:
     world: World
     scene: SceneSnapshot
     sbots: list[SbotSystems]
+    connections: ConnectionGraph
     meshcat_visualizer: object = None
 
 
@@ -53,6 +56,10 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
         sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"))
         builder.Connect(sbot.controller.GetOutputPort("commands"), scene.GetInputPort(f"{sbot.name}_commands"))
         sbots.append(sbot)
+    connections = builder.AddSystem(ConnectionGraph([sbot.name for sbot in sbots]))
+    connections.set_name("world/connections")
+    for sbot in sbots:
+        builder.Connect(sbot.gripper.GetOutputPort("gripper"), connections.GetInputPort(f"{sbot.name}_gripper"))
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role
@@ -62,7 +69,7 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
         )
     diagram = builder.Build()
     diagram.set_name(f"sbot_world_{scenario.num_robots}")
-    return Simulation(scenario, diagram, world, scene, sbots, visualizer)
+    return Simulation(scenario, diagram, world, scene, sbots, connections, visualizer)
 
 
 def build_bare_plant(scenario: Scenario):

@@ -211,6 +211,11 @@ class TrialRunner:
             values.append(system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(self.context)))
         return np.array(values)
 
+    def connection_edges(self) -> list[tuple[int, int]]:
+        """The world/connections output now: (gripper robot, target) pairs (N = prey)."""
+        system = self.simulation.connections
+        return list(system.GetOutputPort("edges").Eval(system.GetMyContextFromRoot(self.context)))
+
     def check_divergence(self) -> str:
         """'' if the state is sound, else why not."""
         plant = self.plant
@@ -297,7 +302,7 @@ class TrialRunner:
             commands=np.array(commands).reshape(len(times), n, NUM_COMMANDS),
             signals={name: np.array(v) for name, v in signals.items()},
             events=events,
-            final_edges=self.gripper.connection_graph(self.context),
+            final_edges=self.connection_edges(),
             status=status,
             failure=failure,
             wall_s=time.perf_counter() - started,

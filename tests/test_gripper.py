@@ -283,3 +283,25 @@ def test_free_turret_lets_the_gripped_chassis_keep_its_heading(free):
     else:
         assert chassis == pytest.approx(swing, abs=math.radians(5))
         assert np.abs(turret_on_chassis(record, 1)).max() < math.radians(5)
+
+
+def test_connection_graph_is_a_diagram_output_at_every_step():
+    # world/connections mirrors every gripper's state: a chain sbot0 -> sbot1 -> sbot2.
+    from sbot_drake.scenario import parse_scenario
+    from sbot_drake.trial import TrialRunner
+
+    runner = TrialRunner(parse_scenario("""
+        noise: false
+        duration: 1
+        robots:
+          - {x: 0, y: 0, controller: {schedule: [{t: 0, gripper: close}]}}
+          - {x: 0.13, y: 0, controller: {schedule: [{t: 0, gripper: close}]}}
+          - {x: 0.26, y: 0}
+    """))
+    seen = []
+    runner.run(on_step=lambda r, k: seen.append(r.connection_edges()))
+    assert seen[0] == []
+    assert seen[-1] == [(0, 1), (1, 2)]
+    connections = runner.simulation.connections
+    targets = connections.GetOutputPort("targets").Eval(connections.GetMyContextFromRoot(runner.context))
+    assert list(targets) == [1, 2, -1]

@@ -89,6 +89,28 @@ class Gripper(LeafSystem):
         output.SetFromVector([status, target, float(self.barrier_target(context) != NO_TARGET)])
 
 
+class ConnectionGraph(LeafSystem):
+    """`world/connections`: inputs "sbot{i}_gripper" (each Gripper's output); outputs
+    "targets" (N: what robot i grips, a robot index, N for the prey, or -1) and "edges"
+    (list of (gripper robot, target) pairs), at every control step."""
+
+    def __init__(self, robot_names: list[str]):
+        super().__init__()
+        self._inputs = [self.DeclareVectorInputPort(f"{name}_gripper", 3) for name in robot_names]
+        self.DeclareVectorOutputPort("targets", len(robot_names), self._CalcTargets)
+        self.DeclareAbstractOutputPort("edges", lambda: AbstractValue.Make([(0, 0)]), self._CalcEdges)
+
+    def targets(self, context) -> np.ndarray:
+        rows = np.array([port.Eval(context) for port in self._inputs]).reshape(-1, 3)
+        return np.where(rows[:, 0] == GripperStatus.CONNECTED, rows[:, 1], NO_TARGET)
+
+    def _CalcTargets(self, context, output):
+        output.SetFromVector(self.targets(context))
+
+    def _CalcEdges(self, context, output):
+        output.set_value([(i, int(t)) for i, t in enumerate(self.targets(context)) if t != NO_TARGET])
+
+
 class GripperActuation:
     """Carries out the grippers' commands between control steps (owned by the trial runner)."""
 
@@ -187,8 +209,3 @@ class GripperActuation:
         filter_id = self._filters.pop((i, key), None)
         if filter_id is not None:
             manager.RemoveDeclaration(filter_id)
-
-    def connection_graph(self, root_context) -> list[tuple[int, int]]:
-        """Edges (gripper robot, gripped target: robot index or N for the prey)."""
-        current = self.statuses(root_context)
-        return [(i, int(t)) for i, (s, t) in enumerate(current) if s == GripperStatus.CONNECTED]
