@@ -176,7 +176,7 @@ def sbot_sdf(profile: str) -> str:
             + _visual("wheel", _cylinder(wr, 0.015), _pose(roll=math.pi / 2), DARK)
             # A sphere touches the floor at one point under the axle; a cylinder would rock
             # between its rim edges and make the traction sensor chatter.
-            + _collision("wheel", _sphere(wr), _pose(), params.TRACTION_FRICTION)
+            + _collision("wheel", _sphere(wr), _pose(), params.WHEEL_FRICTION_3D)
             + "</link>"
             + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
             for side, sign in (("left", 1), ("right", -1))

@@ -43,6 +43,10 @@ DRIVE_FORCE_LIMIT = TRACTION_FRICTION * SBOT_MASS * GRAVITY  # 3.88 N: the most 
 # saturated at DRIVE_FORCE_LIMIT. K_v is chosen so that six s-bots pulling the prey
 # together in one direction settle near 55% of top speed [paper Sec. 4.3]:
 # 6 K_v (0.45 v_max) = F_prey  =>  K_v = F_prey / (6 * 0.45 * v_max).
+WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against the floor's
+#   0.6 Drake's combination 2 mu_a mu_b / (mu_a + mu_b) gives 0.75, so that, as in the planar
+#   model, the motor's force limit bounds the push before the two wheels slip (in 3d the
+#   casters carry part of the weight the real treels carry)
 PREY_MASS = 2.310  # kg [paper] Sec. 4.1
 PREY_FRICTION = TRACTION_FRICTION  # [choice] same floor: the prey resists like 3.5 s-bots
 #   (2.31 / 0.66 = 3.5), so three cannot move it and four can [paper Sec. 4.1]

@@ -137,7 +137,10 @@ def _add_ground(plant):
     AddContactMaterial(
         dissipation=params.CONTACT_DISSIPATION,
         point_stiffness=params.CONTACT_STIFFNESS * 5,
-        friction=CoulombFriction(1.0, 1.0),  # geometric mean with each body's own mu
+        # Drake combines two surfaces' mu as 2 mu_a mu_b / (mu_a + mu_b): the floor's 0.6
+        # gives the prey (0.6) exactly 0.6 and the wheels (WHEEL_FRICTION_3D) 0.75; the
+        # casters stay frictionless.
+        friction=CoulombFriction(params.PREY_FRICTION, params.PREY_FRICTION),
         properties=properties,
     )
     return plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", properties)
