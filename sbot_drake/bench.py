@@ -156,23 +156,20 @@ def _current_rss_mb() -> float:
 
 def _bare_plant_wall_s(scenario, sim_s: float) -> tuple[float, float]:
     """(build_s, wall_s) of the bare plant of `scenario` simulated for `sim_s` s."""
-    from types import SimpleNamespace
-
     import numpy as np
     from pydrake.systems.analysis import Simulator
 
     from sbot_drake.diagram import build_bare_plant
     from sbot_drake.scenario import draw_placement
-    from sbot_drake.trial import TrialRunner
+    from sbot_drake.world import place_bodies, prepare_context
 
     started = time.perf_counter()
     diagram, world = build_bare_plant(scenario)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     # The trial runner's own context preparation and placement, applied to this diagram.
-    runner_view = SimpleNamespace(plant=world.plant, world=world, context=context, scenario=scenario)
-    TrialRunner._prepare_template(runner_view, context)
-    TrialRunner.place(runner_view, draw_placement(scenario, np.random.default_rng(SEED)).poses)
+    prepare_context(world, context)
+    place_bodies(world, context, draw_placement(scenario, np.random.default_rng(SEED)).poses)
     simulator.Initialize()
     build_s = time.perf_counter() - started
     started = time.perf_counter()

@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
-from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
 from sbot_drake import params
@@ -31,6 +30,7 @@ from sbot_drake.actuators.turret import TurretActuation
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.diagram import Simulation, build_simulation
 from sbot_drake.scenario import Scenario, draw_placement
+from sbot_drake.world import place_bodies, prepare_context
 
 # Sensor outputs a trial can record: name -> (sensor role in SbotSystems.sensors, port).
 RECORDABLE = {
@@ -133,7 +133,7 @@ class TrialRunner:
         self.world = world
         self.plant = world.plant
         self.context = self.simulation.diagram.CreateDefaultContext()
-        self._prepare_template(self.context)
+        prepare_context(world, self.context)
         self.template = self.context.Clone()
         self.simulator = Simulator(self.simulation.diagram, self.context)
         self.gripper = GripperActuation(world, [s.gripper for s in self.simulation.sbots])
@@ -152,43 +152,13 @@ class TrialRunner:
             rows = [[b.floating_velocities_start_in_v() + 3, b.floating_velocities_start_in_v() + 4] for b in bodies]
         return np.array(rows, dtype=int).reshape(-1, 2)
 
-    def _prepare_template(self, context) -> None:
-        plant_context = self.plant.GetMyMutableContextFromRoot(context)
-        for constraint in self.world.welds.values():
-            self.plant.SetConstraintActiveStatus(plant_context, constraint, False)
-        for robot in self.world.robots:
-            for joint in robot.jaw_joints + (robot.turret_release,):
-                joint.Lock(plant_context)
-
-    # --- placing ------------------------------------------------------------------------
-    def place(self, poses: np.ndarray) -> None:
-        """Put robot i at poses[i] = (x, y, yaw) (m, m, rad), turret aligned; the prey where
-        the scenario says."""
-        plant, world = self.plant, self.world
-        plant_context = plant.GetMyMutableContextFromRoot(self.context)
-        for robot, (x, y, yaw) in zip(world.robots, poses):
-            if world.planar:
-                robot.drive_joints[0].set_translation(plant_context, x)
-                robot.drive_joints[1].set_translation(plant_context, y)
-                robot.drive_joints[2].set_angle(plant_context, yaw)
-            else:
-                X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0.0005])
-                plant.SetFreeBodyPose(plant_context, robot.chassis, X)
-        prey = self.scenario.prey
-        if prey is not None:
-            if world.planar:
-                world.prey_joints[0].set_translation(plant_context, prey.x)
-                world.prey_joints[1].set_translation(plant_context, prey.y)
-            else:
-                plant.SetFreeBodyPose(plant_context, world.prey_body, RigidTransform([prey.x, prey.y, 0.0005]))
-
     def reset(self, seed: int) -> np.ndarray:
         """Fresh context for a trial with `seed`; returns the placement (N x 3)."""
         self.context.SetTimeStateAndParametersFrom(self.template)
         self.gripper.reset()
         self.turret.reset()
         placement = draw_placement(self.scenario, np.random.default_rng(seed)).poses
-        self.place(placement)
+        place_bodies(self.world, self.context, placement)
         scene_context = self.simulation.scene.GetMyMutableContextFromRoot(self.context)
         self.simulation.scene.set_noise(scene_context, seed, self.scenario.noise)
         return placement

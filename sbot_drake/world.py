@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.geometry import AddContactMaterial, CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties
-from pydrake.math import RigidTransform
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
 from pydrake.multibody.tree import ModelInstanceIndex, PdControllerGains
@@ -202,3 +202,37 @@ def add_world(builder, scenario: Scenario) -> World:
         rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
     return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)
+
+
+def prepare_context(world: World, root_context) -> None:
+    """Make a fresh context simulable: every weld off (Drake declares them active), the jaw
+    joints and turret bearings locked (actuators/gripper.py, actuators/turret.py)."""
+    plant = world.plant
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    for constraint in world.welds.values():
+        plant.SetConstraintActiveStatus(plant_context, constraint, False)
+    for robot in world.robots:
+        for joint in robot.jaw_joints + (robot.turret_release,):
+            joint.Lock(plant_context)
+
+
+def place_bodies(world: World, root_context, poses: np.ndarray) -> None:
+    """Put robot i at poses[i] = (x, y, yaw) (m, m, rad), turret aligned, and the prey where
+    the scenario says."""
+    plant = world.plant
+    plant_context = plant.GetMyMutableContextFromRoot(root_context)
+    for robot, (x, y, yaw) in zip(world.robots, poses):
+        if world.planar:
+            robot.drive_joints[0].set_translation(plant_context, x)
+            robot.drive_joints[1].set_translation(plant_context, y)
+            robot.drive_joints[2].set_angle(plant_context, yaw)
+        else:
+            X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0.0005])
+            plant.SetFreeBodyPose(plant_context, robot.chassis, X)
+    prey = world.scenario.prey
+    if prey is not None:
+        if world.planar:
+            world.prey_joints[0].set_translation(plant_context, prey.x)
+            world.prey_joints[1].set_translation(plant_context, prey.y)
+        else:
+            plant.SetFreeBodyPose(plant_context, world.prey_body, RigidTransform([prey.x, prey.y, 0.0005]))
