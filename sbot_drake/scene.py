@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import enum
 from dataclasses import dataclass, field
+from typing import Any, Callable, Hashable
 
 import numpy as np
 
@@ -125,6 +126,10 @@ class Scene:
             so a step at which no sensor is read costs no draw.
         noise_enabled: whether sensors add noise.
         noise_seed: the trial's seed for the lazy draw.
+
+    Results derived from the scene (its `circles`, every robot's camera view, proximity,
+    light and sound readings) are kept in a private memo (`memo`), so the per-robot sensor
+    systems reading this scene compute each of them once, not once per robot.
     """
 
     time: float
@@ -145,27 +150,46 @@ class Scene:
     noise: np.ndarray | None = None
     noise_enabled: bool = False
     noise_seed: int | None = None
+    _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def num_robots(self) -> int:
         return len(self.robot_xy)
 
+    def noise_block(self, channel: str) -> np.ndarray:
+        """(N, k) uniform draws in [-1, 1] of every robot for sensor `channel`; zeros if noise is off."""
+        block = NOISE_SLICES[channel]
+        if self.noise_enabled and self.noise is None and self.noise_seed is not None:
+            self.noise = draw_noise(self.noise_seed, self.step, self.num_robots)
+        if not self.noise_enabled or self.noise is None:
+            return np.zeros((self.num_robots, block.stop - block.start))
+        return self.noise[:, block]
+
     def noise_for(self, robot: int, channel: str) -> np.ndarray:
         """Uniform draws in [-1, 1] of `robot` for sensor `channel`; zeros if noise is off."""
-        block = NOISE_SLICES[channel]
-        if not self.noise_enabled:
-            return np.zeros(block.stop - block.start)
-        if self.noise is None:
-            if self.noise_seed is None:
-                return np.zeros(block.stop - block.start)
-            self.noise = draw_noise(self.noise_seed, self.step, self.num_robots)
-        return self.noise[robot, block]
+        return self.noise_block(channel)[robot]
+
+    def memo(self, key: Hashable, compute: Callable[[], Any]) -> Any:
+        """compute() on the first call with `key` on this scene; the same object afterwards.
+
+        Lets a sensor compute all robots' readings once per scene, each robot's system
+        taking its share. A scene is read-only once sensors have read it: the memo is never
+        invalidated (`dataclasses.replace` gives a copy with an empty memo).
+        """
+        try:
+            return self._memo[key]
+        except KeyError:
+            value = self._memo[key] = compute()
+            return value
 
     def circles(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """All round bodies: centres (K, 2), radii (K,), colours (K,).
+        """All round bodies: centres (K, 2), radii (K,), colours (K,); shared, do not modify.
 
         Rows 0..N-1 are the s-bots in order, row N the prey when there is one.
         """
+        return self.memo("circles", self._circles)
+
+    def _circles(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         centres = self.robot_xy
         radii = np.full(self.num_robots, self.robot_radius)
         colours = np.asarray(self.led, dtype=int)

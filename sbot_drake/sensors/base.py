@@ -3,7 +3,8 @@
 A sensor is a pure function `reading(scene, robot_index) -> np.ndarray`; `SceneSensor`
 turns such functions into output ports of a pydrake LeafSystem, so each wrapper is a few
 lines. Outputs depend only on the scene input (not on time), so Drake recomputes them only
-when a new scene arrives.
+when a new scene arrives. A sensor that computes all robots at once (`reading_all(scene)`,
+one row per robot) serves each robot's system its row through `memo_row`.
 """
 from __future__ import annotations
 
@@ -65,6 +66,26 @@ def add_noise(reading: np.ndarray, draws: np.ndarray, saturation: float = 1.0) -
     """
     clean = np.asarray(reading, dtype=float).clip(0.0, saturation)
     return (clean + NOISE_FRACTION * saturation * draws).clip(0.0, saturation)
+
+
+def robot_indices(scene: Scene, robots) -> np.ndarray:
+    """`robots` (indices, any sequence) as an index array; every robot of `scene` when None."""
+    return np.arange(scene.num_robots) if robots is None else np.asarray(robots, dtype=int).reshape(-1)
+
+
+def memo_row(scene: Scene, key: str, read_all: Callable[[Scene], np.ndarray], i: int) -> np.ndarray:
+    """Robot `i`'s row of `read_all(scene)` (one row per robot), for per-robot systems.
+
+    `read_all` runs once per scene (`Scene.memo` under `key`); every robot's system then
+    takes its row. Rows are read-only views of the shared result.
+    """
+
+    def compute() -> np.ndarray:
+        readings = read_all(scene)
+        readings.setflags(write=False)
+        return readings
+
+    return scene.memo(key, compute)[i]
 
 
 class SceneSensor(LeafSystem):

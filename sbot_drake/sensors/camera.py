@@ -20,6 +20,9 @@ Visibility and the range limit are decided on the true geometry.
 
 Bearings are in the turret frame (the camera's heading is the turret yaw), wrapped to
 (-pi, pi], positive to the left (counter-clockwise).
+
+All robots' views are computed together, once per scene (`detect_all`, kept in
+`Scene.memo`); `detect` and each robot's `Camera` system take one robot's list.
 """
 from __future__ import annotations
 
@@ -30,7 +33,7 @@ from pydrake.systems.framework import BasicVector, Context
 
 from sbot_drake.params import CAMERA_OCCLUSION_RAYS, CAMERA_RANGE, NOISE_FRACTION
 from sbot_drake.scene import Colour, Scene
-from sbot_drake.sensors.base import SceneSensor
+from sbot_drake.sensors.base import SceneSensor, robot_indices
 from sbot_drake.sensors.geometry import (
     first_circle_hit,
     first_segment_hit,
@@ -59,54 +62,106 @@ class Detection:
 # Perpendicular offsets, as fractions of the target's radius, of the rays through the middle
 # of each of the CAMERA_OCCLUSION_RAYS equal-width slices of a ring's silhouette.
 _SLICE_OFFSETS = (2 * np.arange(CAMERA_OCCLUSION_RAYS) + 1) / CAMERA_OCCLUSION_RAYS - 1
+_COLOURS = {int(colour): colour for colour in Colour}
+# Slack of the prefilter that picks, per sight line, the bodies its rays are cast against:
+# far above the rounding of the exact ray test, far below any body's size.
+_ANGLE_MARGIN = 1e-7  # rad
+_DISTANCE_MARGIN = 1e-9  # m
 
 
 def detect(scene: Scene, i: int, max_range: float = CAMERA_RANGE) -> list[Detection]:
-    """What robot `i`'s camera sees in `scene`, nearest first (see module docstring)."""
+    """What robot `i`'s camera sees in `scene`, nearest first (see module docstring).
+
+    Every robot's view is computed at once by the first call on a scene (`detect_all`,
+    memoised in the scene); later calls take their robot's list.
+    """
+    return list(scene.memo(("camera", max_range), lambda: detect_all(scene, max_range))[i])
+
+
+def detect_all(
+    scene: Scene, max_range: float = CAMERA_RANGE, robots: np.ndarray | None = None
+) -> list[list[Detection]]:
+    """What the cameras of `robots` (indices; default all) see: one list per robot, nearest first.
+
+    All observers in one pass: every sight line (from an observer to a lit ring in range or
+    to a light) gets CAMERA_OCCLUSION_RAYS rays (a light's all along its one direction), and
+    all rays are cast together. A ray is tested only against the bodies that could hide its
+    target or reach the ray first: those whose silhouette, seen by the observer, overlaps
+    the target's and whose nearest point is no farther than the target's centre, and any
+    body the observer is inside. Any other body is entered, if at all, beyond the target,
+    so leaving it out changes nothing. `detect_all(scene, r, [i])[0]` equals
+    `detect(scene, i, r)`: the same computation with one observer.
+    """
+    robots = robot_indices(scene, robots)
     centres, radii, colours = scene.circles()
-    others = np.flatnonzero(np.arange(len(centres)) != i)  # the camera does not see its body
-    centres, radii, colours = centres[others], radii[others], colours[others]
-    origin = scene.robot_xy[i]
-    offsets = centres - origin
-    distances = np.hypot(offsets[:, 0], offsets[:, 1])
-    directions = np.arctan2(offsets[:, 1], offsets[:, 0])
-    targets = np.flatnonzero((colours != Colour.OFF) & (distances <= max_range))
-
+    num_circles = len(centres)
     light_xy = np.array([light.xy for light in scene.lights], dtype=float).reshape(-1, 2)
-    light_offsets = light_xy - origin
-    light_distances = np.hypot(light_offsets[:, 0], light_offsets[:, 1])
-    light_directions = np.arctan2(light_offsets[:, 1], light_offsets[:, 0])
 
-    # CAMERA_OCCLUSION_RAYS rays through the slices of each ring target, then one per light.
-    apparent = np.minimum(radii[targets] / distances[targets], 1.0)  # sin(angular half-width)
-    slice_angles = directions[targets, None] + np.arcsin(_SLICE_OFFSETS * apparent[:, None])
-    ray_directions = unit_vectors(np.concatenate([slice_angles.ravel(), light_directions]))
-    body_distance, body_index = first_circle_hit(origin, ray_directions, centres, radii)
-    wall_distance = first_segment_hit(origin, ray_directions, scene.walls)
-
-    rings = slice(0, slice_angles.size)
-    lights = slice(slice_angles.size, None)
-    ring_ray_clear = (body_index[rings] == np.repeat(targets, CAMERA_OCCLUSION_RAYS)) & (
-        body_distance[rings] < wall_distance[rings]
+    # Sight lines from every observer (rows) to every body, then to every light (columns).
+    origins = scene.robot_xy[robots]  # (n, 2)
+    offsets = np.vstack([centres, light_xy])[None, :, :] - origins[:, None, :]  # (n, K + L, 2)
+    distances = np.hypot(offsets[..., 0], offsets[..., 1])
+    directions = np.arctan2(offsets[..., 1], offsets[..., 0])
+    apparent = np.zeros_like(distances)  # sin(angular half-width); a light is a point
+    body_distances = distances[:, :num_circles]
+    # An observer on a body's centre (its own, or one it is inside) sees it all around: 1.
+    apparent[:, :num_circles] = np.minimum(
+        np.divide(radii, body_distances, out=np.ones_like(body_distances), where=body_distances > 0.0), 1.0
     )
-    seen = targets[ring_ray_clear.reshape(-1, CAMERA_OCCLUSION_RAYS).any(axis=1)]
-    seen_lights = np.flatnonzero(
-        (body_distance[lights] > light_distances) & (wall_distance[lights] > light_distances)
-    )
+    half_width = np.arcsin(apparent)
+    own = np.arange(num_circles) == robots[:, None]  # the camera does not see its body
+    sights = np.ones(distances.shape, dtype=bool)  # every light, and the lit rings in range
+    sights[:, :num_circles] = (colours != Colour.OFF) & (body_distances <= max_range) & ~own
+    row, target = np.nonzero(sights)  # (P,) observer's row and sight line's column
+    target_distance = distances[row, target][:, None]
+    target_direction = directions[row, target][:, None]
+    is_light = target >= num_circles
 
-    ranges = np.concatenate([distances[seen], light_distances[seen_lights]])
-    bearings = np.concatenate([directions[seen], light_directions[seen_lights]])
-    ranges += NOISE_FRACTION * max_range * scene.noise_for(i, "camera_range")[0]
+    # The bodies each sight line's rays are tested against (see the docstring): (P, K).
+    nearest_point = (body_distances - radii)[row]  # m; <= 0 inside the body
+    across = np.abs(directions[row, :num_circles] - target_direction)  # in [0, 2 pi)
+    across = np.minimum(across, 2 * np.pi - across)  # angle between body and target (rad)
+    candidate = ~own[row] & (
+        (across <= half_width[row, target][:, None] + half_width[row, :num_circles] + _ANGLE_MARGIN)
+        & (nearest_point <= target_distance + _DISTANCE_MARGIN)
+        | (nearest_point <= _DISTANCE_MARGIN)
+    )
+    sight, body = np.nonzero(candidate)
+
+    # Rays laid out (CAMERA_OCCLUSION_RAYS, P): ray s * P + p is slice s of sight line p.
+    num_sights = len(target)
+    slice_angles = target_direction.T + np.arcsin(_SLICE_OFFSETS[:, None] * apparent[row, target])
+    ray_directions = unit_vectors(slice_angles).reshape(-1, 2)
+    ray_origins = np.tile(origins[row], (CAMERA_OCCLUSION_RAYS, 1))
+    ray = (np.arange(CAMERA_OCCLUSION_RAYS)[:, None] * num_sights + sight).ravel()
+    body_distance, body_index = first_circle_hit(
+        ray_origins, ray_directions, centres, radii, ray, np.tile(body, CAMERA_OCCLUSION_RAYS)
+    )
+    wall_distance = first_segment_hit(ray_origins, ray_directions, scene.walls)
+    body_distance, body_index, wall_distance = (
+        a.reshape(CAMERA_OCCLUSION_RAYS, num_sights) for a in (body_distance, body_index, wall_distance)
+    )
+    ring_ray_clear = (body_index == target) & (body_distance < wall_distance)
+    light_ray_clear = (body_distance > target_distance.T) & (wall_distance > target_distance.T)
+    seen = np.flatnonzero(np.where(is_light, light_ray_clear, ring_ray_clear).any(axis=0))
+
+    row, target, robot = row[seen], target[seen], robots[row[seen]]
+    ranges = distances[row, target] + NOISE_FRACTION * max_range * scene.noise_block("camera_range")[robot, 0]
     bearings = wrap_angle(
-        bearings - scene.turret_yaw[i]
-        + NOISE_FRACTION * np.pi * scene.noise_for(i, "camera_bearing")[0]
+        directions[row, target] - scene.turret_yaw[robot]
+        + NOISE_FRACTION * np.pi * scene.noise_block("camera_bearing")[robot, 0]
     )
-    found = [(Colour(c), k) for c, k in zip(colours[seen].tolist(), others[seen].tolist())]
-    found += [(Colour.LIGHT, -1 - k) for k in seen_lights.tolist()]
-    return sorted(
-        (Detection(r, b, c, k) for r, b, (c, k) in zip(ranges.tolist(), bearings.tolist(), found)),
-        key=lambda d: d.range,
-    )
+    codes = np.where(is_light[seen], int(Colour.LIGHT), colours.take(target, mode="clip"))
+    indices = np.where(is_light[seen], num_circles - 1 - target, target)  # light k: -1 - k
+    order = np.lexsort((ranges, row))  # by observer, then range; ties keep rings first
+    detections = [
+        Detection(r, b, _COLOURS[c], k)
+        for r, b, c, k in zip(
+            ranges[order].tolist(), bearings[order].tolist(), codes[order].tolist(), indices[order].tolist()
+        )
+    ]
+    bounds = np.cumsum(np.bincount(row, minlength=len(robots))).tolist()
+    return [detections[a:b] for a, b in zip([0] + bounds[:-1], bounds)]
 
 
 _NEAREST_COLOURS = (Colour.RED, Colour.BLUE, Colour.LIGHT)

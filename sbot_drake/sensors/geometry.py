@@ -1,10 +1,13 @@
 """Planar ray casting shared by the camera (occlusion) and the IR proximity sensors.
 
-Rays are vectorised: R rays from one origin (2,) with unit directions (R, 2) are cast at
-once against K circles or M segments, and each ray's FIRST hit is returned. Both users cast
-from a robot's centre: the camera sits there, and an IR ray from the turret's edge is the
-same ray from SBOT_RADIUS on. Frames: world frame, yaw counter-clockwise from +x; metres,
-radians.
+Rays are vectorised over every robot at once: R rays, ray r from origins[r] (2,) along the
+unit direction directions[r] (2,), are cast together, and each ray's FIRST hit is returned.
+Against circles each ray is tested only against its own candidate circles, given as
+(ray, circle) index pairs, so that a caller can leave out the bodies that cannot matter (the
+observer's own body, bodies out of range or out of the line of sight); against wall
+segments every ray is tested against every segment. Both users cast from a robot's centre:
+the camera sits there, and an IR ray from the turret's edge is the same ray from
+SBOT_RADIUS on. Frames: world frame, yaw counter-clockwise from +x; metres, radians.
 """
 from __future__ import annotations
 
@@ -17,66 +20,74 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
 
 
 def unit_vectors(angles: np.ndarray) -> np.ndarray:
-    """(R, 2) unit vectors pointing along yaw angles (R,) in rad."""
-    return np.stack([np.cos(angles), np.sin(angles)], axis=-1)
+    """(..., 2) unit vectors pointing along yaw angles (...) in rad."""
+    vectors = np.empty(np.shape(angles) + (2,))
+    np.cos(angles, out=vectors[..., 0])
+    np.sin(angles, out=vectors[..., 1])
+    return vectors
 
 
 def first_circle_hit(
-    origin: np.ndarray, directions: np.ndarray, centres: np.ndarray, radii: np.ndarray
+    origins: np.ndarray,
+    directions: np.ndarray,
+    centres: np.ndarray,
+    radii: np.ndarray,
+    ray: np.ndarray,
+    circle: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Where rays from one origin first enter one of the circles.
+    """Where rays first enter one of their candidate circles.
 
     Args:
-        origin: (2,) origin shared by all rays (m).
-        directions: (R, 2) unit directions.
+        origins, directions: (R, 2) ray origins (m) and unit directions.
         centres, radii: (K, 2) and (K,) circles (m).
+        ray, circle: (P,) candidate pairs, in any order: ray ray[p] is tested against
+            circle circle[p].
 
     Returns:
-        distance (R,) along each ray to the first circle it enters (m; inf if it hits none),
-        and index (R,) of that circle (-1: none). An origin inside a circle (bodies that
-        interpenetrate) hits that circle at 0 whichever way the rays point.
+        distance (R,) along each ray to the first candidate circle it enters (m; inf if it
+        hits none), and index (R,) of that circle (-1: none; the lowest index on a tie). A
+        ray whose origin is inside one of its candidates (bodies that interpenetrate) hits
+        the lowest-indexed such circle at 0, whichever way it points.
     """
-    num_rays = len(directions)
-    if len(centres) == 0:
+    num_rays, num_circles = len(origins), len(centres)
+    if len(ray) == 0:
         return np.full(num_rays, np.inf), np.full(num_rays, -1)
-    to_centre = centres - origin  # (K, 2)
-    beyond = np.einsum("kj,kj->k", to_centre, to_centre) - radii * radii  # |w|^2 - r^2
-    inside = np.flatnonzero(beyond <= 0.0)
-    if len(inside):
-        return np.zeros(num_rays), np.full(num_rays, inside[0])
-    along = directions @ to_centre.T  # (R, K): w . u
+    # Per pair: w = centre - origin and u, by components.
+    wx = centres[:, 0].take(circle) - origins[:, 0].take(ray)
+    wy = centres[:, 1].take(circle) - origins[:, 1].take(ray)
+    along = directions[:, 0].take(ray) * wx + directions[:, 1].take(ray) * wy  # w . u
+    beyond = wx * wx + wy * wy - radii.take(circle) ** 2  # |w|^2 - r^2
     discriminant = along * along - beyond
-    # Only the few ray/circle pairs that meet, in front of the origin, need a square root.
-    hits = np.flatnonzero((discriminant >= 0.0) & (along >= 0.0))
-    entry = np.full(along.size, np.inf)
-    entry[hits] = along.ravel()[hits] - np.sqrt(discriminant.ravel()[hits])
-    entry = entry.reshape(along.shape)
-    index = entry.argmin(axis=1)
-    distance = entry[np.arange(num_rays), index]
-    return distance, np.where(distance < np.inf, index, -1)
+    meets = (discriminant >= 0.0) & (along >= 0.0)  # in front of the origin
+    entry = np.where(meets, along - np.sqrt(np.maximum(discriminant, 0.0)), np.inf)
+    entry[beyond <= 0.0] = -np.inf  # inside: beats every entry; reported as distance 0
+    distance = np.full(num_rays, np.inf)
+    np.minimum.at(distance, ray, entry)
+    first = (entry == distance.take(ray)) & (entry < np.inf)
+    index = np.full(num_rays, num_circles)
+    np.minimum.at(index, ray[first], circle[first])
+    return np.where(distance == -np.inf, 0.0, distance), np.where(index < num_circles, index, -1)
 
 
-def first_segment_hit(
-    origin: np.ndarray, directions: np.ndarray, segments: np.ndarray
-) -> np.ndarray:
-    """(R,) distance (m) along each ray from `origin` (2,) to the first segment it crosses.
+def first_segment_hit(origins: np.ndarray, directions: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """(R,) distance (m) along each ray to the first segment it crosses.
 
-    `directions` (R, 2) unit vectors; `segments` (M, 4) rows [x0, y0, x1, y1] (m). inf where
-    a ray crosses none; a ray parallel to a segment misses it.
+    `origins` (R, 2) m and `directions` (R, 2) unit vectors of the rays; `segments` (M, 4)
+    rows [x0, y0, x1, y1] (m). inf where a ray crosses none; a ray parallel to a segment
+    misses it.
     """
     if len(segments) == 0:
-        return np.full(len(directions), np.inf)
-    start = segments[:, :2] - origin  # (M, 2)
-    normal = (segments[:, 2:] - segments[:, :2]) @ _PERP  # perp(edge), (M, 2)
+        return np.full(len(origins), np.inf)
+    x0, y0, x1, y1 = segments.T
+    normal = np.stack([y1 - y0, x0 - x1], axis=1)  # perp(edge), (M, 2)
     # origin + t u meets start + s edge at t = cross(start, edge) / cross(u, edge) and
-    # s = cross(start, u) / cross(u, edge), with cross(a, b) = a . perp(b). Layout (M, R):
-    # the final reduction over the few segments runs along the first axis.
+    # s = cross(start, u) / cross(u, edge), with cross(a, b) = a . perp(b) = a_x b_y - a_y b_x.
+    # Layout (M, R): the final reduction over the few segments runs along the first axis.
+    start_x = x0[:, None] - origins[:, 0]  # segment start - ray origin
+    start_y = y0[:, None] - origins[:, 1]
     denominator = normal @ directions.T  # cross(u, edge)
-    with np.errstate(divide="ignore", invalid="ignore"):  # parallel rays: inf or nan, a miss
-        t = np.einsum("mj,mj->m", start, normal)[:, None] / denominator
-        s = (start @ _PERP) @ directions.T / -denominator
+    denominator[denominator == 0.0] = np.nan  # a parallel ray misses: nan fails every test
+    t = (start_x * normal[:, :1] + start_y * normal[:, 1:]) / denominator
+    s = (start_y * directions[:, 0] - start_x * directions[:, 1]) / -denominator
     hit = (t >= 0.0) & (s >= 0.0) & (s <= 1.0)
     return np.where(hit, t, np.inf).min(axis=0)
-
-
-_PERP = np.array([[0.0, -1.0], [1.0, 0.0]])  # v @ _PERP = perp(v) = (v_y, -v_x)

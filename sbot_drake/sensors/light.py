@@ -20,26 +20,35 @@ import numpy as np
 
 from sbot_drake.params import LIGHT_COUNT, LIGHT_SATURATION, SBOT_RADIUS
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise
+from sbot_drake.sensors.base import SceneSensor, add_noise, memo_row, robot_indices
 
 _SENSOR_SPACING = 2 * np.pi / LIGHT_COUNT  # rad
 _SENSOR_ANGLES = _SENSOR_SPACING * np.arange(LIGHT_COUNT)  # rad, turret frame
 
 
 def light(scene: Scene, i: int) -> np.ndarray:
-    """(LIGHT_COUNT,) readings in [0, LIGHT_SATURATION] of robot `i`'s light sensors."""
+    """(LIGHT_COUNT,) readings in [0, LIGHT_SATURATION] of robot `i`'s light sensors.
+
+    A read-only row of `light_all`, computed for every robot by the first call on a scene.
+    """
+    return memo_row(scene, "light", light_all, i)
+
+
+def light_all(scene: Scene, robots: np.ndarray | None = None) -> np.ndarray:
+    """(n, LIGHT_COUNT) readings of the light sensors of `robots` (indices; default all)."""
+    robots = robot_indices(scene, robots)
     if scene.lights:
         light_xy = np.array([source.xy for source in scene.lights], dtype=float)
         intensity = np.array([source.intensity for source in scene.lights], dtype=float)
-        offsets = light_xy - scene.robot_xy[i]  # (L, 2)
-        distance = np.maximum(np.hypot(offsets[:, 0], offsets[:, 1]), SBOT_RADIUS)
-        direction = np.arctan2(offsets[:, 1], offsets[:, 0])
-        axes = scene.turret_yaw[i] + _SENSOR_ANGLES  # (LIGHT_COUNT,)
-        gain = np.maximum(0.0, np.cos(direction[None, :] - axes[:, None]))  # (LIGHT_COUNT, L)
-        reading = gain @ (intensity / distance**2)
+        offsets = light_xy[None, :, :] - scene.robot_xy[robots, None, :]  # (n, L, 2)
+        distance = np.maximum(np.hypot(offsets[..., 0], offsets[..., 1]), SBOT_RADIUS)
+        direction = np.arctan2(offsets[..., 1], offsets[..., 0])
+        axes = scene.turret_yaw[robots, None] + _SENSOR_ANGLES  # (n, LIGHT_COUNT)
+        gain = np.maximum(0.0, np.cos(direction[:, None, :] - axes[:, :, None]))  # (n, LIGHT_COUNT, L)
+        reading = (gain @ (intensity / distance**2)[:, :, None])[:, :, 0]
     else:
-        reading = np.zeros(LIGHT_COUNT)
-    return add_noise(reading, scene.noise_for(i, "light"), LIGHT_SATURATION)
+        reading = np.zeros((len(robots), LIGHT_COUNT))
+    return add_noise(reading, scene.noise_block("light")[robots], LIGHT_SATURATION)
 
 
 def front_back_indices(chassis_yaw: float, turret_yaw: float) -> tuple[int, int]:

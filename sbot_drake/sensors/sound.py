@@ -15,21 +15,30 @@ import numpy as np
 
 from sbot_drake.params import SOUND_COUNT, SOUND_DIRECTIONS, SOUND_RANGE
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise
+from sbot_drake.sensors.base import SceneSensor, add_noise, memo_row, robot_indices
 
 _MIC_ANGLES = np.asarray(SOUND_DIRECTIONS)  # rad, chassis frame
 
 
 def sound(scene: Scene, i: int) -> np.ndarray:
-    """(SOUND_COUNT,) readings in [0, 1] of robot `i`'s microphones (see module docstring)."""
-    sources = np.asarray(scene.speaker, dtype=bool).copy()
-    sources[i] = False
-    offsets = scene.robot_xy[sources] - scene.robot_xy[i]  # (S, 2)
-    loudness = np.maximum(0.0, 1.0 - np.hypot(offsets[:, 0], offsets[:, 1]) / SOUND_RANGE)
-    direction = np.arctan2(offsets[:, 1], offsets[:, 0])
-    axes = scene.chassis_yaw[i] + _MIC_ANGLES  # (SOUND_COUNT,)
-    pattern = 0.5 * (1.0 + np.cos(direction[None, :] - axes[:, None]))  # (SOUND_COUNT, S)
-    return add_noise(pattern @ loudness, scene.noise_for(i, "sound"))
+    """(SOUND_COUNT,) readings in [0, 1] of robot `i`'s microphones (see module docstring).
+
+    A read-only row of `sound_all`, computed for every robot by the first call on a scene.
+    """
+    return memo_row(scene, "sound", sound_all, i)
+
+
+def sound_all(scene: Scene, robots: np.ndarray | None = None) -> np.ndarray:
+    """(n, SOUND_COUNT) readings of the microphones of `robots` (indices; default all)."""
+    robots = robot_indices(scene, robots)
+    sources = np.flatnonzero(scene.speaker)
+    offsets = scene.robot_xy[sources][None, :, :] - scene.robot_xy[robots, None, :]  # (n, S, 2)
+    loudness = np.maximum(0.0, 1.0 - np.hypot(offsets[..., 0], offsets[..., 1]) / SOUND_RANGE)
+    loudness[sources == robots[:, None]] = 0.0  # a robot does not hear its own loudspeaker
+    direction = np.arctan2(offsets[..., 1], offsets[..., 0])
+    axes = scene.chassis_yaw[robots, None] + _MIC_ANGLES  # (n, SOUND_COUNT)
+    pattern = 0.5 * (1.0 + np.cos(direction[:, None, :] - axes[:, :, None]))  # (n, SOUND_COUNT, S)
+    return add_noise((pattern @ loudness[:, :, None])[:, :, 0], scene.noise_block("sound")[robots])
 
 
 class SoundSensors(SceneSensor):
