@@ -47,6 +47,7 @@ NOISE_CHANNELS: dict[str, int] = {
     "traction": 2,
     "camera_range": 1,  # one draw per robot, shared by its detections (keeps sizes fixed)
     "camera_bearing": 1,
+    "torques": 3,
 }
 
 

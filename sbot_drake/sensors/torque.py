@@ -7,6 +7,8 @@ Output "torques": [left treel force (N), right treel force (N), turret torque (N
 - planar: the base servos' world-frame force (u_x, u_y) and torque u_yaw are split into the
   two treels: F = u_x cos(yaw) + u_y sin(yaw) forward, F_l = F/2 - u_yaw/L, F_r = F/2 + u_yaw/L.
 - 3d: each wheel's torque divided by the wheel radius.
+Noise: uniform within NOISE_FRACTION of each reading's saturation: DRIVE_FORCE_LIMIT / 2 per
+treel (each treel's share of the drive's force limit), TURRET_TORQUE_LIMIT for the turret.
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from sbot_drake import params
+
+SATURATION = np.array([params.DRIVE_FORCE_LIMIT / 2, params.DRIVE_FORCE_LIMIT / 2, params.TURRET_TORQUE_LIMIT])
 
 
 class TorqueSensor(LeafSystem):
@@ -30,11 +34,13 @@ class TorqueSensor(LeafSystem):
 
     def _Calc(self, context, output):
         u = self._actuation.Eval(context)
+        scene = self._scene.Eval(context)
         if self._planar:
-            yaw = self._scene.Eval(context).chassis_yaw[self.robot_index]
+            yaw = scene.chassis_yaw[self.robot_index]
             forward = u[1] * np.cos(yaw) + u[2] * np.sin(yaw)
             turn = u[3] / params.AXLE_TRACK
             left, right = forward / 2 - turn, forward / 2 + turn
         else:
             left, right = u[1] / params.WHEEL_RADIUS, u[2] / params.WHEEL_RADIUS
-        output.SetFromVector([left, right, u[0]])
+        noise = params.NOISE_FRACTION * SATURATION * scene.noise_for(self.robot_index, "torques")
+        output.SetFromVector(np.array([left, right, u[0]]) + noise)
