@@ -28,8 +28,10 @@ own pose, command, gripper and divergence readings. The other sensors (temperatu
 features, torques) are computed only when their outputs are pulled, which with a scripted
 controller is never. `wall_s` is that call's wall time (build time is `build_s`, apart).
 
-Bare plant: `build_bare_plant(scenario)` (no sensors, no controllers, constant servo
-set-points), same placement, welds off and jaw/turret-release joints locked as in a trial,
+Bare plant: `build_bare_plant(scenario, record.times, record.commands)`: no sensors, no
+controllers, no Python system; each robot's drive replays the trial's recorded commands from
+a C++ zero-order-hold source, so it does the same motion and contacts (gripper connections
+aside: they need the trial runner). Same placement, welds off and jaw/turret-release joints locked as in a trial,
 `Simulator.AdvanceTo(sim_s)` in one call; `bare_plant_wall_s` is that call's wall time,
 measured in the same process after the full trial. `overhead_ratio` = wall_s /
 bare_plant_wall_s. `peak_rss_mb` is the process's ru_maxrss after the full trial, before
@@ -154,8 +156,8 @@ def _current_rss_mb() -> float:
     return resident_pages * os.sysconf("SC_PAGE_SIZE") / 2**20
 
 
-def _bare_plant_wall_s(scenario, sim_s: float) -> tuple[float, float]:
-    """(build_s, wall_s) of the bare plant of `scenario` simulated for `sim_s` s."""
+def _bare_plant_wall_s(scenario, record) -> tuple[float, float]:
+    """(build_s, wall_s) of the bare plant of `scenario` replaying `record`'s commands."""
     import numpy as np
     from pydrake.systems.analysis import Simulator
 
@@ -164,7 +166,8 @@ def _bare_plant_wall_s(scenario, sim_s: float) -> tuple[float, float]:
     from sbot_drake.world import place_bodies, prepare_context
 
     started = time.perf_counter()
-    diagram, world = build_bare_plant(scenario)
+    sim_s = float(record.times[-1])
+    diagram, world = build_bare_plant(scenario, record.times, record.commands)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     # The trial runner's own context preparation and placement, applied to this diagram.
@@ -189,7 +192,7 @@ def run_case(case: Case, quick: bool) -> dict:
     record = runner.run(seed=SEED, duration=sim_s)
     peak_rss_mb = _peak_rss_mb()
     simulated = float(record.times[-1])
-    bare_build_s, bare_wall_s = _bare_plant_wall_s(scenario, simulated)
+    bare_build_s, bare_wall_s = _bare_plant_wall_s(scenario, record)
     return {
         "case": case.name,
         "robots": case.robots,

@@ -2,8 +2,9 @@
 connection graph (world/connections).
 
 `build_simulation(scenario)` is what the trial runner, the CLI and the benchmark use;
-`build_bare_plant(scenario)` is the same scene with no sensors and no controllers (constant
-servo set-points), the baseline the benchmark compares against.
+`build_bare_plant(scenario, times, commands)` is the same scene with no sensors and no
+controllers, its drives replaying recorded commands: the baseline the benchmark compares
+against.
 """
 from __future__ import annotations
 
@@ -11,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 
 from sbot_drake.actuators.gripper import ConnectionGraph
 from sbot_drake.sbot import SbotSystems, add_sbot
@@ -72,22 +73,28 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
     return Simulation(scenario, diagram, world, scene, sbots, connections, visualizer)
 
 
-def build_bare_plant(scenario: Scenario):
-    """The scene's plant alone, every robot driving straight at full speed through constant
-    set-points (planar) or wheel speeds (3d). Returns (diagram, world)."""
-    from sbot_drake import params
+def build_bare_plant(scenario: Scenario, times=None, commands=None):
+    """The scene's plant with no sensors and no controllers: the baseline of the benchmark.
+
+    With `times` (T,) and `commands` (T, N, NUM_COMMANDS), e.g. a TrialRecord's, each robot's
+    drive replays its recorded commands from a C++ zero-order-hold source, so the bare plant
+    does the same physics as the trial (the same motion and contacts; but no gripper
+    connections, which need the trial runner). Without them every robot is commanded full
+    speed ahead. Returns (diagram, world)."""
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from sbot_drake.actuators.drive import add_drive
+    from sbot_drake.controllers.base import make_commands
 
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
     _fix_prey(builder, world)
-    for robot in world.robots:
-        port = world.plant.get_desired_state_input_port(robot.instance)
-        desired = np.zeros(port.size())
-        half = port.size() // 2
-        if world.planar:
-            desired[half + 1] = params.MAX_LINEAR_SPEED  # x velocity; heading ignored
+    for i, robot in enumerate(world.robots):
+        if commands is None:
+            source = ConstantVectorSource(make_commands(left=6.5, right=6.5))
         else:
-            desired[half + 1 :] = params.WHEEL_SPEED_LIMIT
-        source = builder.AddSystem(ConstantVectorSource(desired))
-        builder.Connect(source.get_output_port(0), port)
+            held = PiecewisePolynomial.ZeroOrderHold(np.append(times, times[-1] + 1.0), np.vstack([commands[:, i], commands[-1:, i]]).T)
+            source = TrajectorySource(held)
+        source = builder.AddSystem(source)
+        add_drive(builder, world, robot, source.get_output_port(0))
     return builder.Build(), world

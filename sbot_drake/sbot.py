@@ -11,9 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from pydrake.systems.primitives import Multiplexer
-
-from sbot_drake.actuators.drive import make_drive
+from sbot_drake.actuators.drive import add_drive
 from sbot_drake.actuators.gripper import Gripper
 from sbot_drake.controllers import REGISTRY
 from sbot_drake.sensors.camera import Camera
@@ -83,12 +81,5 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
     for port_name, source in sources.items():
         builder.Connect(source, controller.GetInputPort(port_name))
 
-    state_port = plant.get_state_output_port(robot.instance)
-    commands = controller.GetOutputPort("commands")
-    mux = named(Multiplexer([commands.size(), state_port.size()]), "drive_mux")
-    drive = named(make_drive(robot, world.planar, state_port.size()), "drive")
-    builder.Connect(commands, mux.get_input_port(0))
-    builder.Connect(state_port, mux.get_input_port(1))
-    builder.Connect(mux.get_output_port(0), drive.get_input_port(0))
-    builder.Connect(drive.get_output_port(0), plant.get_desired_state_input_port(robot.instance))
+    drive = add_drive(builder, world, robot, controller.GetOutputPort("commands"))
     return SbotSystems(name, controller, gripper, sensors, drive)

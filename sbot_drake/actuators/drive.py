@@ -19,7 +19,7 @@ only damps, and the bearing turns).
 from __future__ import annotations
 
 from pydrake.symbolic import Variable, cos, if_then_else, max as sym_max, min as sym_min, sin
-from pydrake.systems.primitives import SymbolicVectorSystem
+from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from sbot_drake import params
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
@@ -55,3 +55,19 @@ def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
         v_desired = [0.0, left, right]
     assert len(commands) == NUM_COMMANDS
     return SymbolicVectorSystem(input=commands + state, output=q_desired + v_desired)
+
+
+def add_drive(builder, world, robot, commands_port):
+    """Wire `commands_port` -> {name}/drive_mux (with the robot's plant state) -> {name}/drive
+    -> the plant's desired-state input of the robot. Returns the drive system."""
+    plant = world.plant
+    state_port = plant.get_state_output_port(robot.instance)
+    mux = builder.AddSystem(Multiplexer([commands_port.size(), state_port.size()]))
+    mux.set_name(f"{robot.name}/drive_mux")
+    drive = builder.AddSystem(make_drive(robot, world.planar, state_port.size()))
+    drive.set_name(f"{robot.name}/drive")
+    builder.Connect(commands_port, mux.get_input_port(0))
+    builder.Connect(state_port, mux.get_input_port(1))
+    builder.Connect(mux.get_output_port(0), drive.get_input_port(0))
+    builder.Connect(drive.get_output_port(0), plant.get_desired_state_input_port(robot.instance))
+    return drive
