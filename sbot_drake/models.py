@@ -34,7 +34,6 @@ SDF_DIR = MODELS_DIR / "sdf"
 
 TINY_MASS = 1e-3  # kg: bookkeeping links of the planar base and the jaw
 TINY_INERTIA = 1e-7  # kg m^2
-CASTER_RADIUS = 0.008  # m
 
 
 def _f(x: float) -> str:
@@ -167,13 +166,12 @@ def sbot_sdf(profile: str) -> str:
         )
         casters = ""
     elif profile == "3d":
-        wheel_mass = 0.02
-        chassis_mass = params.CHASSIS_MASS - 2 * wheel_mass
+        chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS
         wr = params.WHEEL_RADIUS
         base = "".join(
             f'<link name="wheel_{side}">{_pose(y=sign * params.AXLE_TRACK / 2, z=wr)}'
-            + _cylinder_inertial(wheel_mass, wr, 0.015, 0.0, roll=math.pi / 2)
-            + _visual("wheel", _cylinder(wr, 0.015), _pose(roll=math.pi / 2), DARK)
+            + _cylinder_inertial(params.WHEEL_MASS, wr, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
+            + _visual("wheel", _cylinder(wr, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
             # A sphere touches the floor at one point under the axle; a cylinder would rock
             # between its rim edges and make the traction sensor chatter.
             + _collision("wheel", _sphere(wr), _pose(), params.WHEEL_FRICTION_3D)
@@ -183,8 +181,8 @@ def sbot_sdf(profile: str) -> str:
         )
         # Frictionless ball casters keep the chassis level; the wheels carry the drive.
         casters = "".join(
-            _collision(f"caster_{name}", _sphere(CASTER_RADIUS), _pose(x=x, z=CASTER_RADIUS), 0.0)
-            for name, x in (("front", 0.04), ("back", -0.04))
+            _collision(f"caster_{name}", _sphere(params.CASTER_RADIUS), _pose(x=x, z=params.CASTER_RADIUS), 0.0)
+            for name, x in (("front", params.CASTER_OFFSET), ("back", -params.CASTER_OFFSET))
         )
     else:
         raise ValueError(f"unknown model profile {profile!r}")

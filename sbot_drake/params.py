@@ -43,6 +43,10 @@ DRIVE_FORCE_LIMIT = TRACTION_FRICTION * SBOT_MASS * GRAVITY  # 3.88 N: the most 
 # saturated at DRIVE_FORCE_LIMIT. K_v is chosen so that six s-bots pulling the prey
 # together in one direction settle near 55% of top speed [paper Sec. 4.3]:
 # 6 K_v (0.45 v_max) = F_prey  =>  K_v = F_prey / (6 * 0.45 * v_max).
+WHEEL_MASS = 0.02  # kg [choice] 3d profile: each driven wheel, part of CHASSIS_MASS
+WHEEL_WIDTH = 0.015  # m [choice] 3d profile, inertia and visual only (they touch as spheres)
+CASTER_RADIUS = 0.008  # m [choice] 3d profile: two frictionless ball casters keep it level,
+CASTER_OFFSET = 0.04  # m [choice] ... in front of and behind the axle
 WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against the floor's
 #   0.6 Drake's combination 2 mu_a mu_b / (mu_a + mu_b) gives 0.75, so that, as in the planar
 #   model, the motor's force limit bounds the push before the two wheels slip (in 3d the
