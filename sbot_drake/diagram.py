@@ -50,7 +50,7 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
     world.scene_graph.set_name("scene_graph")
     scene = builder.AddSystem(SceneSnapshot(world))
     scene.set_name("world/scene")
-    builder.Connect(world.plant.get_body_poses_output_port(), scene.GetInputPort("body_poses"))
+    builder.Connect(world.plant.get_state_output_port(), scene.GetInputPort("plant_state"))
     _fix_prey(builder, world)
     sbots = []
     for i, spec in enumerate(scenario.controllers()):

@@ -1,5 +1,11 @@
-"""The `world/scene` system: the plant's body poses and the robots' LED and loudspeaker
+"""The `world/scene` system: the plant's state and the robots' LED and loudspeaker
 commands, turned into one `Scene` that every sensor reads.
+
+Poses come straight from the generalized positions (one vector, numpy indexing), not from
+per-body transforms: planar robots' x, y, yaw joints; in 3d the chassis' floating-base
+quaternion and position. A turret's yaw is the chassis' yaw plus its two joint angles
+(motor and free bearing), exact in the planar profiles and off by less than the chassis'
+tilt (< 0.1 deg measured) in 3d.
 
 Numeric parameters (set per trial by the trial runner): the noise seed and whether noise is
 on. Noise for all sensors of all robots is drawn once per control step, on first use
@@ -9,29 +15,35 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sbot_drake import params
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.scene import Colour, Light, Scene, TemperatureZone
+from sbot_drake.sensors.geometry import wrap_angle
 
 SEED, NOISE_ON = 0, 1  # indices into the numeric parameter
 
 
-def _yaw(X: RigidTransform) -> float:
-    R = X.rotation().matrix()
-    return float(np.arctan2(R[1, 0], R[0, 0]))
-
-
 class SceneSnapshot(LeafSystem):
-    """Inputs: "body_poses" (plant), "sbot{i}_commands" (each controller). Output: "scene"."""
+    """Inputs: "plant_state" (plant), "sbot{i}_commands" (each controller). Output: "scene"."""
 
     def __init__(self, world):
         super().__init__()
-        self._turret = [int(r.turret.index()) for r in world.robots]
-        self._chassis = [int(r.chassis.index()) for r in world.robots]
-        self._prey = None if world.prey_body is None else int(world.prey_body.index())
+        plant = world.plant
+        self._planar = world.planar
+        robots = world.robots
+        self._turret_q = np.array([[r.turret_joint.position_start(), r.turret_release.position_start()] for r in robots], dtype=int).reshape(-1, 2)
+        if self._planar:
+            self._base_q = np.array([[j.position_start() for j in r.drive_joints] for r in robots], dtype=int).reshape(-1, 3)
+        else:  # floating base: q = [qw, qx, qy, qz, x, y, z]
+            self._base_q = np.array([r.chassis.floating_positions_start() for r in robots], dtype=int)[:, None] + np.arange(7)
+        self._prey_q = None
+        if world.prey_body is not None:
+            if self._planar:
+                self._prey_q = np.array([j.position_start() for j in world.prey_joints[:2]], dtype=int)
+            else:
+                self._prey_q = world.prey_body.floating_positions_start() + np.array([4, 5])
         arena = world.arena
         prey = world.scenario.prey
         self._static = dict(
@@ -43,7 +55,7 @@ class SceneSnapshot(LeafSystem):
             zones=tuple(TemperatureZone(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in arena.zones),
             default_temperature=arena.default_temperature,
         )
-        self._poses = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._commands = [
             self.DeclareVectorInputPort(f"{r.name}_commands", NUM_COMMANDS) for r in world.robots
         ]
@@ -51,7 +63,7 @@ class SceneSnapshot(LeafSystem):
         self.DeclareAbstractOutputPort("scene", lambda: AbstractValue.Make(self.empty()), self._CalcScene)
 
     def empty(self) -> Scene:
-        n = len(self._turret)
+        n = len(self._turret_q)
         return Scene(0.0, 0, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, int), np.zeros(n, bool), **self._static)
 
     def set_noise(self, context, seed: int, enabled: bool) -> None:
@@ -59,11 +71,16 @@ class SceneSnapshot(LeafSystem):
         context.get_mutable_numeric_parameter(0).SetFromVector([float(seed), float(enabled)])
 
     def _CalcScene(self, context, output):
-        poses = self._poses.Eval(context)
-        turret_poses = [poses[b] for b in self._turret]
-        xy = np.array([X.translation()[:2] for X in turret_poses]).reshape(-1, 2)
-        turret_yaw = np.array([_yaw(X) for X in turret_poses])
-        chassis_yaw = np.array([_yaw(poses[b]) for b in self._chassis])
+        q = self._state.Eval(context)
+        base = q[self._base_q]
+        if self._planar:
+            xy, chassis_yaw = base[:, :2], base[:, 2]
+        else:
+            w, x, y, z = base[:, 0], base[:, 1], base[:, 2], base[:, 3]
+            xy = base[:, 4:6]
+            chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0]
+        turret_yaw = wrap_angle(chassis_yaw + q[self._turret_q].sum(axis=1))
+        chassis_yaw = wrap_angle(chassis_yaw)
         commands = np.array([port.Eval(context) for port in self._commands]).reshape(-1, NUM_COMMANDS)
         parameter = context.get_numeric_parameter(0).value()
         time = context.get_time()
@@ -78,7 +95,7 @@ class SceneSnapshot(LeafSystem):
                 turret_yaw=turret_yaw,
                 led=commands[:, Command.LED].astype(int),
                 speaker=commands[:, Command.SPEAKER] > 0.5,
-                prey_xy=None if self._prey is None else poses[self._prey].translation()[:2].copy(),
+                prey_xy=None if self._prey_q is None else q[self._prey_q].copy(),
                 noise_enabled=noise_on,
                 noise_seed=int(parameter[SEED]),
                 **self._static,
