@@ -142,8 +142,7 @@ class TrialRunner:
 
     def _translational_velocity_indices(self) -> np.ndarray:
         """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
-        plant, world = self.plant, self.world
-        rows = []
+        world = self.world
         if world.planar:
             joints = [r.drive_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
             rows = [[j.velocity_start() for j in pair] for pair in joints]
