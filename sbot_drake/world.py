@@ -153,6 +153,11 @@ def add_world(builder, scenario: Scenario) -> World:
         time_step=scenario.time_step,
         discrete_contact_approximation="lagged",
         contact_model="point",
+        # Sampled output ports make the plant's step an unrestricted update, after which the
+        # Simulator asks every leaf for witness functions: ~0.9 us per Python system per
+        # plant step (experiments/idle_python_systems.py). Unsampled, the outputs the
+        # sensors read at 10 Hz are computed from the current state when evaluated.
+        use_sampled_output_ports=False,
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = Parser(plant)
