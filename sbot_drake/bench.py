@@ -30,9 +30,10 @@ controller is never. `wall_s` is that call's wall time (build time is `build_s`,
 
 Bare plant: `build_bare_plant(scenario, record.times, record.commands)`: no sensors, no
 controllers, no Python system; each robot's drive replays the trial's recorded commands from
-a C++ zero-order-hold source, so it does the same motion and contacts (gripper connections
-aside: they need the trial runner). Same placement, welds off and jaw/turret-release joints locked as in a trial,
-`Simulator.AdvanceTo(sim_s)` in one call; `bare_plant_wall_s` is that call's wall time,
+a C++ zero-order-hold source, and the trial's gripper connections and releases are replayed
+at the same control steps (actuators/gripper.Welds), so it does the same physics. Same
+placement, welds off and jaw/turret-release joints locked as in a trial,
+stepped one control period at a time; `bare_plant_wall_s` is the wall time of that loop,
 measured in the same process after the full trial. `overhead_ratio` = wall_s /
 bare_plant_wall_s. `peak_rss_mb` is the process's ru_maxrss after the full trial, before
 the bare plant is built.
@@ -157,26 +158,36 @@ def _current_rss_mb() -> float:
 
 
 def _bare_plant_wall_s(scenario, record) -> tuple[float, float]:
-    """(build_s, wall_s) of the bare plant of `scenario` replaying `record`'s commands."""
+    """(build_s, wall_s) of the bare plant of `scenario` replaying `record`'s commands and
+    gripper connections."""
     import numpy as np
     from pydrake.systems.analysis import Simulator
 
+    from sbot_drake.actuators.gripper import Welds
     from sbot_drake.diagram import build_bare_plant
+    from sbot_drake.params import CONTROL_PERIOD
     from sbot_drake.scenario import draw_placement
     from sbot_drake.world import place_bodies, prepare_context
 
     started = time.perf_counter()
-    sim_s = float(record.times[-1])
     diagram, world = build_bare_plant(scenario, record.times, record.commands)
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
     # The trial runner's own context preparation and placement, applied to this diagram.
     prepare_context(world, context)
     place_bodies(world, context, draw_placement(scenario, np.random.default_rng(SEED)).poses)
+    welds = Welds(world)
+    events = {}
+    for t, robot, kind, target in record.events:
+        if kind in ("connect", "release"):
+            events.setdefault(int(round(t / CONTROL_PERIOD)), []).append((robot, kind, welds.target_key(target)))
     simulator.Initialize()
     build_s = time.perf_counter() - started
     started = time.perf_counter()
-    simulator.AdvanceTo(sim_s)
+    for k in range(len(record.times) - 1):
+        for robot, kind, key in events.get(k, ()):
+            (welds.connect if kind == "connect" else welds.release)(context, robot, key)
+        simulator.AdvanceTo(round((k + 1) * CONTROL_PERIOD, 9))
     return build_s, time.perf_counter() - started
 
 

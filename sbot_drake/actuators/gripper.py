@@ -111,19 +111,64 @@ class ConnectionGraph(LeafSystem):
         output.set_value([(i, int(t)) for i, t in enumerate(self.targets(context)) if t != NO_TARGET])
 
 
+class Welds:
+    """The physics of a grasp in one root context: set the jaw joints to the target's
+    relative pose, switch the (gripper, target) weld on and filter the pair's collisions;
+    and undo it. Used by GripperActuation, and by the benchmark's bare plant to replay a
+    trial's connections without any gripper system."""
+
+    def __init__(self, world):
+        self.world = world
+        self._filters = {}  # (i, target key) -> collision filter id in the current context
+
+    def reset(self) -> None:
+        """Forget the filters: the context was reset from a template that has none."""
+        self._filters.clear()
+
+    def target_key(self, index: int):
+        """World.welds' key of a target: a robot index, or PREY for index N."""
+        return PREY if index == self.world.num_robots else index
+
+    def connect(self, root_context, i: int, key) -> None:
+        world, plant = self.world, self.world.plant
+        plant_context = plant.GetMyMutableContextFromRoot(root_context)
+        robot = world.robots[i]
+        X_WT = plant.EvalBodyPoseInWorld(plant_context, robot.turret)
+        X_WB = plant.EvalBodyPoseInWorld(plant_context, world.target_body(key))
+        X_TB = X_WT.InvertAndCompose(X_WB)
+        R = X_TB.rotation().matrix()
+        jaw_x, jaw_y, jaw_yaw = robot.jaw_joints
+        jaw_x.set_translation(plant_context, X_TB.translation()[0])
+        jaw_y.set_translation(plant_context, X_TB.translation()[1])
+        jaw_yaw.set_angle(plant_context, float(np.arctan2(R[1, 0], R[0, 0])))
+        plant.SetConstraintActiveStatus(plant_context, world.welds[(i, key)], True)
+        scene_graph = world.scene_graph
+        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
+        declaration = CollisionFilterDeclaration().ExcludeBetween(
+            GeometrySet(list(world.collision_geometries[i])), GeometrySet(list(world.collision_geometries[key]))
+        )
+        self._filters[(i, key)] = manager.ApplyTransient(declaration)
+
+    def release(self, root_context, i: int, key) -> None:
+        world, plant = self.world, self.world.plant
+        plant.SetConstraintActiveStatus(plant.GetMyMutableContextFromRoot(root_context), world.welds[(i, key)], False)
+        scene_graph = world.scene_graph
+        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
+        filter_id = self._filters.pop((i, key), None)
+        if filter_id is not None:
+            manager.RemoveDeclaration(filter_id)
+
+
 class GripperActuation:
     """Carries out the grippers' commands between control steps (owned by the trial runner)."""
 
     def __init__(self, world, grippers: list[Gripper]):
         self.world = world
         self.grippers = grippers
-        self._filters = {}  # (i, target) -> collision filter declaration id, per context
+        self.welds = Welds(world)
 
     def reset(self) -> None:
-        self._filters.clear()
-
-    def _target_key(self, index: int):
-        return PREY if index == self.world.num_robots else index
+        self.welds.reset()
 
     def status(self, root_context, i: int) -> tuple[GripperStatus, int]:
         gripper = self.grippers[i]
@@ -169,43 +214,10 @@ class GripperActuation:
 
     def connect(self, root_context, i: int, target_index: int) -> None:
         """Weld robot i's jaw to target (robot index, or N for the prey) where it stands."""
-        world, plant = self.world, self.world.plant
-        key = self._target_key(target_index)
-        plant_context = plant.GetMyMutableContextFromRoot(root_context)
-        robot = world.robots[i]
-        X_WT = plant.EvalBodyPoseInWorld(plant_context, robot.turret)
-        X_WB = plant.EvalBodyPoseInWorld(plant_context, world.target_body(key))
-        X_TB = X_WT.InvertAndCompose(X_WB)
-        R = X_TB.rotation().matrix()
-        jaw_x, jaw_y, jaw_yaw = robot.jaw_joints
-        jaw_x.set_translation(plant_context, X_TB.translation()[0])
-        jaw_y.set_translation(plant_context, X_TB.translation()[1])
-        jaw_yaw.set_angle(plant_context, float(np.arctan2(R[1, 0], R[0, 0])))
-        plant.SetConstraintActiveStatus(plant_context, world.welds[(i, key)], True)
-        self._filter(root_context, i, key)
+        self.welds.connect(root_context, i, self.welds.target_key(target_index))
         self._set_status(root_context, i, GripperStatus.CONNECTED, target_index)
 
     def release(self, root_context, i: int) -> None:
-        world, plant = self.world, self.world.plant
         _, target_index = self.status(root_context, i)
-        key = self._target_key(target_index)
-        plant_context = plant.GetMyMutableContextFromRoot(root_context)
-        plant.SetConstraintActiveStatus(plant_context, world.welds[(i, key)], False)
-        self._unfilter(root_context, i, key)
+        self.welds.release(root_context, i, self.welds.target_key(target_index))
         self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)
-
-    def _filter(self, root_context, i: int, key) -> None:
-        scene_graph = self.world.scene_graph
-        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
-        declaration = CollisionFilterDeclaration().ExcludeBetween(
-            GeometrySet(list(self.world.collision_geometries[i])),
-            GeometrySet(list(self.world.collision_geometries[key])),
-        )
-        self._filters[(i, key)] = manager.ApplyTransient(declaration)
-
-    def _unfilter(self, root_context, i: int, key) -> None:
-        scene_graph = self.world.scene_graph
-        manager = scene_graph.collision_filter_manager(scene_graph.GetMyMutableContextFromRoot(root_context))
-        filter_id = self._filters.pop((i, key), None)
-        if filter_id is not None:
-            manager.RemoveDeclaration(filter_id)
