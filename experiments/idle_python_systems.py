@@ -4,7 +4,9 @@
 
 Builds a plant stepped at dt = 0.01 s with 100 extra systems that nothing reads - Python
 LeafSystems with a port, empty Python LeafSystems, or C++ PassThrough systems - and prints
-the wall time per system per plant step over 1000 steps, each kind in the same run.
+the wall time per system per plant step over 1000 steps, each kind in the same run, once
+with the plant's sampled output ports (Drake's default) and once without (what
+sbot_drake/world.py uses).
 """
 import time
 
@@ -28,9 +30,10 @@ class EmptyPython(LeafSystem):
     pass
 
 
-def wall_per_step(make, count: int) -> float:
+def wall_per_step(make, count: int, sampled: bool) -> float:
     builder = DiagramBuilder()
-    plant, _ = AddMultibodyPlant(MultibodyPlantConfig(time_step=0.01), builder)
+    config = MultibodyPlantConfig(time_step=0.01, use_sampled_output_ports=sampled)
+    plant, _ = AddMultibodyPlant(config, builder)
     plant.Finalize()
     source = builder.AddSystem(ConstantVectorSource([1.0]))
     for _ in range(count):
@@ -45,10 +48,12 @@ def wall_per_step(make, count: int) -> float:
 
 
 def main() -> None:
-    baseline = wall_per_step(EmptyPython, 0)
-    for name, make in (("Python, with ports", PortedPython), ("Python, empty", EmptyPython), ("C++ PassThrough", lambda: PassThrough(1))):
-        extra = wall_per_step(make, SYSTEMS) - baseline
-        print(f"{name:20s} {extra / SYSTEMS * 1e6:6.2f} us per system per plant step")
+    kinds = (("Python, with ports", PortedPython), ("Python, empty", EmptyPython), ("C++ PassThrough", lambda: PassThrough(1)))
+    for sampled in (True, False):
+        baseline = wall_per_step(EmptyPython, 0, sampled)
+        for name, make in kinds:
+            extra = wall_per_step(make, SYSTEMS, sampled) - baseline
+            print(f"sampled output ports {str(sampled):5s} {name:20s} {extra / SYSTEMS * 1e6:6.2f} us per system per plant step")
 
 
 if __name__ == "__main__":
