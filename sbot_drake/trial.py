@@ -198,8 +198,8 @@ class TrialRunner:
             k = int(np.argmax(speeds))
             who = self.world.robots[k].name if k < self.world.num_robots else "prey"
             return f"{who} moves at {speeds[k]:.2f} m/s > {params.MAX_SPEED} m/s"
-        # From the current geometry, not the plant's sampled contact results (those lag a
-        # plant step and are empty at t = 0, missing robots placed overlapping).
+        # From the current geometry: the plant's contact-results output would cost a
+        # discrete solve (unsampled) or lag a step and miss overlapping starts (sampled).
         query = plant.get_geometry_query_input_port().Eval(plant_context)
         depths = [pair.depth for pair in query.ComputePointPairPenetration()]
         if depths and max(depths) > params.MAX_PENETRATION:
