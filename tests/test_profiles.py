@@ -86,3 +86,19 @@ def test_3d_robot_stays_upright():
     assert len(tilts) == step(4.0) + 1
     assert max(tilts) < 3.0
     assert np.abs(heights).max() < 2e-3
+
+
+@pytest.mark.parametrize("profile", ["planar", "fast"])
+def test_commands_act_in_the_control_period_they_are_issued(profile):
+    # The controller's update runs before the plant's step at the same instant (an
+    # unrestricted update), so full speed commanded from t = 0.3 s moves the robot during
+    # [0.3, 0.4] in both profiles, and not before.
+    _, record = run_script(f"""
+        profile: {profile}
+        duration: 0.5
+        noise: false
+        robots:
+          - {{x: 0, y: 0, controller: {{schedule: [{{t: 0}}, {{t: 0.3, left: 6.5, right: 6.5}}]}}}}
+    """)
+    assert record.poses[step(0.3), 0, 0] == pytest.approx(0.0, abs=1e-9)
+    assert record.poses[step(0.4), 0, 0] > 0.005

@@ -56,11 +56,17 @@ def make_commands(left=0.0, right=0.0, turret_angle=0.0, turret_free=False, grip
 
 
 class Controller(LeafSystem):
-    """Base class: subclasses implement `compute(context) -> commands vector`.
+    """Base class: subclasses implement `compute(context, state) -> commands vector`.
+
+    The update is an unrestricted-update event every CONTROL_PERIOD: Drake handles those
+    before the plant's discrete step at the same instant, so commands decided from the
+    sensors at t drive the plant from t on, in every profile (with a discrete update the
+    plant would step once more on the old commands: 0.1 s of latency in `fast`).
 
     Subclasses may declare more discrete state (e.g. neuron potentials) in their
-    `__init__`, after calling this one, and update it in `compute` through
-    `self.state(context, index)` / the discrete_state argument passed to `compute`.
+    `__init__`, after calling this one, and update it in `compute` through `state` (the
+    mutable State: `state.get_mutable_discrete_state(index)`); the commands are written
+    after `compute` returns.
     """
 
     def __init__(self, robot_index: int, initial_commands: np.ndarray | None = None):
@@ -75,15 +81,15 @@ class Controller(LeafSystem):
         initial = make_commands() if initial_commands is None else initial_commands
         self._commands_state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclareStateOutputPort("commands", self._commands_state)
-        self.DeclarePeriodicDiscreteUpdateEvent(params.CONTROL_PERIOD, 0.0, self._Update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, 0.0, self._Update)
 
     def read(self, context, name: str):
         """The current value of sensor input `name` (numpy array or abstract value)."""
         return self._inputs[name].Eval(context)
 
-    def _Update(self, context, discrete_state):
-        commands = np.asarray(self.compute(context, discrete_state), dtype=float)
-        discrete_state.get_mutable_vector(self._commands_state).SetFromVector(commands)
+    def _Update(self, context, state):
+        commands = np.asarray(self.compute(context, state), dtype=float)
+        state.get_mutable_discrete_state(self._commands_state).SetFromVector(commands)
 
-    def compute(self, context, discrete_state) -> np.ndarray:  # pragma: no cover - abstract
+    def compute(self, context, state) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError

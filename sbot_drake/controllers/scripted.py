@@ -32,7 +32,7 @@ class ScriptedController(Controller):
 
     def commands_at(self, t: float) -> np.ndarray:
         k = bisect.bisect_right(self._times, t + 1e-9) - 1
-        return self._commands[max(k, 0)] if k >= 0 else make_commands()
+        return self._commands[k] if k >= 0 else make_commands()
 
-    def compute(self, context, discrete_state) -> np.ndarray:
+    def compute(self, context, state) -> np.ndarray:
         return self.commands_at(context.get_time())
