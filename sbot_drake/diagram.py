@@ -78,9 +78,10 @@ def build_bare_plant(scenario: Scenario, times=None, commands=None):
 
     With `times` (T,) and `commands` (T, N, NUM_COMMANDS), e.g. a TrialRecord's, each robot's
     drive replays its recorded commands from a C++ zero-order-hold source, so the bare plant
-    does the same physics as the trial (the same motion and contacts; but no gripper
-    connections, which need the trial runner). Without them every robot is commanded full
-    speed ahead. Returns (diagram, world)."""
+    does the same motion (row k of a record holds the commands decided for times[k], in force
+    until times[k + 1]). Without them every robot is commanded full speed ahead.
+    Gripper connections are the caller's to replay (actuators/gripper.Welds).
+    Returns (diagram, world)."""
     from pydrake.trajectories import PiecewisePolynomial
 
     from sbot_drake.actuators.drive import add_drive

@@ -1,10 +1,10 @@
 """The gripper (actuators/gripper.py): light barrier, connections as welds, release, chains,
 cycles, the prey, and a free turret on a connected s-bot.
 
-Timing: a command issued by a controller at t reaches the gripper one control step later
-(the runner reads the command state before the controller's update at t), so a close
-issued at t = 0 (the initial command) connects at t = 0 and shows as CONNECTED in the
-record row at t = 0.1 s; an open issued at t releases at t + 0.1 s.
+Timing: a command a controller issues for the control instant t is carried out at t (the
+controller updates just before t, the runner actuates at t), so a close issued for t
+connects at t and shows as CONNECTED in the record row at t + 0.1 s; an open issued for t
+releases at t.
 """
 import math
 
@@ -80,14 +80,14 @@ def test_connects_and_pulls_as_one():
 
 
 def test_release_lets_the_puller_drive_away():
-    # Open issued at 2.0 s -> released at 2.1 s. Then sbot1 stops (its servo, time constant
+    # Open issued for 2.0 s -> released at 2.0 s. Then sbot1 stops (its servo, time constant
     # m / K_v = 0.66 / 33.6 = 0.02 s) and sbot0 backs away alone at v_max: the gap between
     # the centres grows at 0.15 m/s.
     _, record = run_script(pulling_pairs([90.0], duration=4.0, release_at=2.0))
     release = [e for e in record.events if e[2] == "release"]
     assert len(release) == 1
-    assert release[0][0] == pytest.approx(2.1) and release[0][1:] == (0, "release", 1)
-    assert tuple(record.gripper[step(2.2), 0]) == (OPEN, NO_TARGET)
+    assert release[0][0] == pytest.approx(2.0) and release[0][1:] == (0, "release", 1)
+    assert tuple(record.gripper[step(2.1), 0]) == (OPEN, NO_TARGET)
     assert record.final_edges == []
     growth = (distance(record, 0, 1)[-1] - distance(record, 0, 1)[step(2.5)]) / 1.5
     assert growth == pytest.approx(V_MAX, rel=0.02)
@@ -95,8 +95,8 @@ def test_release_lets_the_puller_drive_away():
 
 
 def test_closing_on_nothing_is_closed_empty_for_one_step():
-    # Close issued at 0.3 s only (open again at 0.4 s): the gripper tries at 0.4 s, finds
-    # no ring ('miss'), reports CLOSED_EMPTY in the row at 0.5 s and is OPEN at 0.6 s.
+    # Close issued for 0.3 s only (open again at 0.4 s): the gripper tries at 0.3 s, finds
+    # no ring ('miss'), reports CLOSED_EMPTY in the row at 0.4 s and is OPEN at 0.5 s.
     # A controller that keeps "close" (sbot1) retries, and misses, at every step.
     _, record = run_script("""
         profile: planar
@@ -107,10 +107,10 @@ def test_closing_on_nothing_is_closed_empty_for_one_step():
           - {x: 0, y: 1, controller: {schedule: [{t: 0, gripper: close}]}}
     """)
     status = record.gripper[:, 0, 0]
-    assert list(status[: step(0.5)]) == [OPEN] * step(0.5)
-    assert status[step(0.5)] == CLOSED_EMPTY
-    assert list(status[step(0.6):]) == [OPEN] * (len(status) - step(0.6))
-    assert [e for e in record.events if e[1] == 0] == [(pytest.approx(0.4), 0, "miss", NO_TARGET)]
+    assert list(status[: step(0.4)]) == [OPEN] * step(0.4)
+    assert status[step(0.4)] == CLOSED_EMPTY
+    assert list(status[step(0.5):]) == [OPEN] * (len(status) - step(0.5))
+    assert [e for e in record.events if e[1] == 0] == [(pytest.approx(0.3), 0, "miss", NO_TARGET)]
     assert sum(1 for e in record.events if e[1] == 1 and e[2] == "miss") == step(1.0)
     assert all(s == CLOSED_EMPTY for s in record.gripper[1:, 1, 0])
 

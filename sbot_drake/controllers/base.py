@@ -32,6 +32,7 @@ class Command(enum.IntEnum):
 
 
 NUM_COMMANDS = len(Command)
+CONTROL_LEAD = 1e-6  # s: how long before each control instant the controllers update
 
 # Sensor inputs of every controller: name -> vector size, or None for an abstract value.
 SENSOR_INPUTS: dict[str, int | None] = {
@@ -58,10 +59,14 @@ def make_commands(left=0.0, right=0.0, turret_angle=0.0, turret_free=False, grip
 class Controller(LeafSystem):
     """Base class: subclasses implement `compute(context, state) -> commands vector`.
 
-    The update is an unrestricted-update event every CONTROL_PERIOD: Drake handles those
-    before the plant's discrete step at the same instant, so commands decided from the
-    sensors at t drive the plant from t on, in every profile (with a discrete update the
-    plant would step once more on the old commands: 0.1 s of latency in `fast`).
+    Timing: the update runs CONTROL_LEAD (1 us) before each control instant t_k = k * 0.1 s
+    (and once at initialisation, for t = 0). Between the plant's last step before t_k and
+    its step at t_k nothing moves, so the controller reads the state at t_k, and its
+    commands drive the plant from t_k on, in every profile, with no float-rounding race
+    between k * 0.1 and the plant's n * dt (0.1 * 3 != 0.01 * 30 in binary). The trial
+    runner's gripper and turret actuation at t_k sees the same commands. `control_time`
+    gives t_k. (pydrake cannot schedule the update exactly at t_k and before the plant's
+    step: simultaneous periodic events would all read the old state.)
 
     Subclasses may declare more discrete state (e.g. neuron potentials) in their
     `__init__`, after calling this one, and update it in `compute` through `state` (the
@@ -81,7 +86,13 @@ class Controller(LeafSystem):
         initial = make_commands() if initial_commands is None else initial_commands
         self._commands_state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclareStateOutputPort("commands", self._commands_state)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, 0.0, self._Update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, params.CONTROL_PERIOD - CONTROL_LEAD, self._Update)
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._Update)
+
+    @staticmethod
+    def control_time(context) -> float:
+        """The control instant t_k (s) this update decides for."""
+        return round(context.get_time() / params.CONTROL_PERIOD) * params.CONTROL_PERIOD
 
     def read(self, context, name: str):
         """The current value of sensor input `name` (numpy array or abstract value)."""

@@ -35,4 +35,4 @@ class ScriptedController(Controller):
         return self._commands[k] if k >= 0 else make_commands()
 
     def compute(self, context, state) -> np.ndarray:
-        return self.commands_at(context.get_time())
+        return self.commands_at(self.control_time(context))
