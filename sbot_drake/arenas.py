@@ -7,6 +7,7 @@ come from the same numbers.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from sbot_drake import params
@@ -14,12 +15,34 @@ from sbot_drake import params
 
 @dataclass(frozen=True)
 class Wall:
-    """A straight wall from (x0, y0) to (x1, y1) (m), `params.WALL_THICKNESS` thick."""
+    """A straight wall from (x0, y0) to (x1, y1) (m): a box `params.WALL_THICKNESS` thick
+    centred on that line and reaching half a thickness past each end (so walls meeting at a
+    corner close it)."""
 
     x0: float
     y0: float
     x1: float
     y1: float
+
+    def box(self) -> tuple[float, float, float, float]:
+        """(centre x, centre y, length, yaw) of the wall's box (m, m, m, rad)."""
+        dx, dy = self.x1 - self.x0, self.y1 - self.y0
+        return (self.x0 + self.x1) / 2, (self.y0 + self.y1) / 2, math.hypot(dx, dy) + params.WALL_THICKNESS, math.atan2(dy, dx)
+
+    def faces(self) -> list[tuple[float, float, float, float]]:
+        """The box's four vertical faces as segments (x0, y0, x1, y1) in the plane (m)."""
+        cx, cy, length, yaw = self.box()
+        u = (math.cos(yaw) * length / 2, math.sin(yaw) * length / 2)
+        n = (-math.sin(yaw) * params.WALL_THICKNESS / 2, math.cos(yaw) * params.WALL_THICKNESS / 2)
+        corners = [(cx + su * u[0] + sn * n[0], cy + su * u[1] + sn * n[1]) for su, sn in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+        return [(*corners[k], *corners[(k + 1) % 4]) for k in range(4)]
+
+    def distance(self, x: float, y: float) -> float:
+        """Distance (m) from (x, y) to the wall's box; 0 inside it."""
+        cx, cy, length, yaw = self.box()
+        along = (x - cx) * math.cos(yaw) + (y - cy) * math.sin(yaw)
+        across = -(x - cx) * math.sin(yaw) + (y - cy) * math.cos(yaw)
+        return math.hypot(max(0.0, abs(along) - length / 2), max(0.0, abs(across) - params.WALL_THICKNESS / 2))
 
 
 @dataclass(frozen=True)
@@ -81,14 +104,16 @@ def transport_arena() -> Arena:
 
 def corridor_arena() -> Arena:
     """Experiment 2 (Sec. 5.1.1, Fig. 10): a 4 m x 1 m corridor, origin at its bottom-left
-    corner (footnote 6), light bulbs at the far end x = 4 m, high temperature everywhere until
-    the scenario adds a low-temperature zone (x_Gamma is drawn per trial by the experiment).
+    corner (footnote 6), the wall lines on its edges, light bulbs at the far end (1 cm in
+    front of the end wall's inner face, so the wall does not hide them), high temperature
+    everywhere until the scenario adds a low-temperature zone (x_Gamma is drawn per trial by
+    the experiment).
     """
     length, width = params.CORRIDOR_LENGTH, params.CORRIDOR_WIDTH
     return Arena(
         name="corridor",
         walls=_box(0.0, 0.0, length, width),
-        lights=(LightSource(length, width / 2),),
+        lights=(LightSource(length - params.WALL_THICKNESS / 2 - 0.01, width / 2),),
         ground_size=(length, width),
         ground_centre=(length / 2, width / 2),
         default_temperature=1,

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import math
 import shutil
 import sys
 import time
 from pathlib import Path
 
-from sbot_drake.scenario import ScenarioError, load_scenario
+from sbot_drake.scenario import ScenarioError, check_duration, check_seed, load_scenario
 from sbot_drake.trial import RECORDABLE, TrialRunner
 
 DEFAULT_SCENARIO = Path("experiments/scenarios/demo.yaml")
@@ -55,10 +54,10 @@ def _progress_printer():
 
 def _simulate(args) -> int:
     scenario = load_scenario(args.scenario)
-    if args.duration is not None and not (args.duration > 0 and math.isfinite(args.duration)):
-        raise UsageError(f"--duration: must be a positive number of seconds, not {args.duration:g}")
-    if args.seed is not None and args.seed < 0:
-        raise UsageError(f"--seed: must be >= 0, not {args.seed}")
+    if args.duration is not None:
+        check_duration(args.duration, "--duration")
+    if args.seed is not None:
+        check_seed(args.seed, "--seed")
     record = _parse_record(args.record)
     if args.no_noise:
         scenario = dataclasses.replace(scenario, noise=False)

@@ -231,14 +231,13 @@ def prey_sdf(profile: str) -> str:
     return _document(f'<model name="prey">{body}</model>')
 
 
-def arena_sdf(arena: Arena, extra_walls=()) -> str:
+def arena_sdf(arena: Arena) -> str:
     """Walls (boxes with collision) and beacon visuals of an arena, welded to the world."""
-    walls = tuple(arena.walls) + tuple(extra_walls)
+    walls = arena.walls
     links = []
     for k, wall in enumerate(walls):
-        dx, dy = wall.x1 - wall.x0, wall.y1 - wall.y0
-        length = math.hypot(dx, dy) + params.WALL_THICKNESS
-        pose = _pose((wall.x0 + wall.x1) / 2, (wall.y0 + wall.y1) / 2, params.WALL_HEIGHT / 2, yaw=math.atan2(dy, dx))
+        cx, cy, length, yaw = wall.box()
+        pose = _pose(cx, cy, params.WALL_HEIGHT / 2, yaw=yaw)
         geometry = _box(length, params.WALL_THICKNESS, params.WALL_HEIGHT)
         links.append(
             f'<link name="wall{k}">{pose}'

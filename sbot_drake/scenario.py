@@ -245,16 +245,29 @@ def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
             raise ScenarioError(f"{source}: {here}.t: schedule times must not decrease")
 
 
+MAX_SEED = 2**53  # seeds travel through a float64 numeric parameter (snapshot.py)
+
+
+def check_seed(seed: int, where: str) -> None:
+    """Raise ScenarioError unless 0 <= seed < 2^53."""
+    if not 0 <= seed < MAX_SEED:
+        raise ScenarioError(f"{where}: must be an integer in [0, 2^53), not {seed}")
+
+
+def check_duration(duration: float, where: str) -> None:
+    """Raise ScenarioError unless the duration (s) is finite and at least one control period."""
+    if not (math.isfinite(duration) and duration >= params.CONTROL_PERIOD):
+        raise ScenarioError(f"{where}: must be a positive number of seconds, at least one control period ({params.CONTROL_PERIOD} s), not {duration:g}")
+
+
 def validate(scenario: Scenario, source: str = "<string>") -> None:
     """Checks a schema cannot express. Raises ScenarioError naming the field or robot."""
     if scenario.profile not in PROFILES:
         raise ScenarioError(f"{source}: profile: unknown profile {scenario.profile!r}; choose one of {', '.join(PROFILES)}")
     if scenario.arena not in ARENAS:
         raise ScenarioError(f"{source}: arena: unknown arena {scenario.arena!r}; choose one of {', '.join(ARENAS)}")
-    if not (scenario.duration > 0 and math.isfinite(scenario.duration)):
-        raise ScenarioError(f"{source}: duration: must be a positive number of seconds, not {scenario.duration}")
-    if scenario.seed < 0:
-        raise ScenarioError(f"{source}: seed: must be >= 0, not {scenario.seed}")
+    check_duration(scenario.duration, f"{source}: duration")
+    check_seed(scenario.seed, f"{source}: seed")
     if scenario.prey is not None:
         try:
             Colour.parse(scenario.prey.colour)
@@ -274,13 +287,19 @@ def validate(scenario: Scenario, source: str = "<string>") -> None:
             raise ScenarioError(f"{source}: zones[{k}].temperature: must be 0 (low) or 1 (high)")
     if scenario.num_robots == 0:
         raise ScenarioError(f"{source}: robots: the scenario places no s-bot")
-    _check_overlaps(scenario.robots, scenario.prey, source)
+    _check_overlaps(scenario.robots, scenario.prey, scenario.arena_model().walls, source)
 
 
-def _check_overlaps(robots: list[RobotSpec], prey: Optional[PreySpec], source: str) -> None:
+def _check_overlaps(robots: list[RobotSpec], prey: Optional[PreySpec], walls, source: str) -> None:
     bodies = [(f"sbot{k}", r.x, r.y, params.SBOT_RADIUS) for k, r in enumerate(robots)]
     if prey is not None:
         bodies.append(("prey", prey.x, prey.y, params.PREY_RADIUS))
+    for a, (name, x, y, radius) in enumerate(bodies):
+        for k, wall in enumerate(walls):
+            gap = wall.distance(x, y) - radius
+            if gap < 0:
+                where = f"robots[{a}]" if name.startswith("sbot") else name
+                raise ScenarioError(f"{source}: {where} ({name}) overlaps wall {k} by {-gap * 1000:.1f} mm")
     for a in range(len(bodies)):
         for b in range(a + 1, len(bodies)):
             name_a, xa, ya, ra = bodies[a]
@@ -299,7 +318,9 @@ class Placement:
 
 
 def draw_placement(scenario: Scenario, rng: np.random.Generator, max_tries: int = 1000) -> Placement:
-    """Listed robots where the file puts them; random groups drawn without overlap."""
+    """Listed robots where the file puts them; random groups drawn without overlapping each
+    other, the prey or a wall (1 cm clearance)."""
+    walls = scenario.arena_model().walls
     poses = [(r.x, r.y, math.radians(r.yaw_deg)) for r in scenario.robots]
     occupied = [(r.x, r.y, params.SBOT_RADIUS) for r in scenario.robots]
     if scenario.prey is not None:
@@ -309,7 +330,10 @@ def draw_placement(scenario: Scenario, rng: np.random.Generator, max_tries: int 
             for _ in range(max_tries):
                 x = rng.uniform(group.x_min, group.x_max)
                 y = rng.uniform(group.y_min, group.y_max)
-                if all(math.hypot(x - ox, y - oy) >= params.SBOT_RADIUS + r + 0.01 for ox, oy, r in occupied):
+                clear = params.SBOT_RADIUS + 0.01
+                if all(math.hypot(x - ox, y - oy) >= clear + r for ox, oy, r in occupied) and all(
+                    wall.distance(x, y) >= clear for wall in walls
+                ):
                     break
             else:
                 raise ScenarioError(f"random_robots[{k}]: no free place for robot {n} of {group.count} after {max_tries} tries")

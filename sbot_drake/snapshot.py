@@ -50,7 +50,8 @@ class SceneSnapshot(LeafSystem):
             robot_radius=params.SBOT_RADIUS,
             prey_radius=params.PREY_RADIUS,
             prey_colour=Colour.parse(prey.colour) if prey is not None else Colour.RED,
-            walls=np.array([[w.x0, w.y0, w.x1, w.y1] for w in arena.walls], dtype=float).reshape(-1, 4),
+            # Sensors see the faces of the walls' boxes, the geometry Drake collides with.
+            walls=np.array([face for w in arena.walls for face in w.faces()], dtype=float).reshape(-1, 4),
             lights=tuple(Light(np.array([l.x, l.y]), l.intensity) for l in arena.lights),
             zones=tuple(TemperatureZone(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in arena.zones),
             default_temperature=arena.default_temperature,

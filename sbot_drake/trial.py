@@ -29,7 +29,7 @@ from sbot_drake.actuators.gripper import GripperActuation
 from sbot_drake.actuators.turret import TurretActuation
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.diagram import Simulation, build_simulation
-from sbot_drake.scenario import Scenario, draw_placement
+from sbot_drake.scenario import Scenario, check_duration, check_seed, draw_placement
 from sbot_drake.world import place_bodies, prepare_context
 
 # Sensor outputs a trial can record: name -> (sensor role in SbotSystems.sensors, port).
@@ -220,8 +220,8 @@ class TrialRunner:
         each recorded step (replays use it); `progress(t, duration)` now and then."""
         seed = self.scenario.seed if seed is None else int(seed)
         duration = self.scenario.duration if duration is None else float(duration)
-        if not (duration > 0 and math.isfinite(duration)):
-            raise ValueError(f"duration must be a positive number of seconds, not {duration}")
+        check_duration(duration, "duration")
+        check_seed(seed, "seed")
         started = time.perf_counter()
         self.reset(seed)
         self.simulator.Initialize()

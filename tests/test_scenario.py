@@ -148,3 +148,26 @@ def test_placement_that_cannot_fit_names_the_group():
     scenario = parse("random_robots:\n  - {count: 4, x_min: 0, x_max: 0.15, y_min: 0, y_max: 0.15}\n")
     with pytest.raises(ScenarioError, match=r"random_robots\[0\]: no free place"):
         draw_placement(scenario, np.random.default_rng(0), max_tries=200)
+
+
+def test_a_robot_inside_a_wall_is_a_scenario_error():
+    # The corridor's bottom wall box reaches y = 0.01; a body at y = 0.05 overlaps it by
+    # 0.058 - 0.04 = 18 mm.
+    with pytest.raises(ScenarioError, match=r"robots\[0\] \(sbot0\) overlaps wall 0 by 18.0 mm"):
+        parse_scenario("arena: corridor\nrobots:\n  - {x: 1.0, y: 0.05}\n")
+
+
+def test_random_robots_keep_clear_of_walls():
+    scenario = parse_scenario("arena: corridor\nrandom_robots:\n  - {count: 6, x_min: 0, x_max: 4, y_min: 0, y_max: 1}\n")
+    walls = scenario.arena_model().walls
+    for seed in range(5):
+        poses = draw_placement(scenario, np.random.default_rng(seed)).poses
+        assert min(w.distance(x, y) for x, y, _ in poses for w in walls) >= params.SBOT_RADIUS + 0.01
+
+
+@pytest.mark.parametrize("text, field", [("seed: 9007199254740992", "seed"), ("duration: 0.04", "duration")])
+def test_seed_and_duration_ranges(text, field):
+    # Seeds must survive a float64 round trip (they key the noise through a numeric
+    # parameter); a trial shorter than one control period would run no step.
+    with pytest.raises(ScenarioError, match=field):
+        parse_scenario(text + "\nrobots:\n  - {x: 0}\n")

@@ -142,7 +142,8 @@ def detect_all(
         a.reshape(CAMERA_OCCLUSION_RAYS, num_sights) for a in (body_distance, body_index, wall_distance)
     )
     ring_ray_clear = (body_index == target) & (body_distance < wall_distance)
-    light_ray_clear = (body_distance > target_distance.T) & (wall_distance > target_distance.T)
+    # A light on a wall's face is not hidden by that face (rounding must not decide it).
+    light_ray_clear = (body_distance > target_distance.T) & (wall_distance > target_distance.T - 1e-6)
     seen = np.flatnonzero(np.where(is_light, light_ray_clear, ring_ray_clear).any(axis=0))
 
     row, target, robot = row[seen], target[seen], robots[row[seen]]
