@@ -86,6 +86,8 @@ PREY_VELOCITY_GAIN = 2000.0  # N/(m/s) [choice] a stiff velocity servo to zero, 
 
 # --- contact ------------------------------------------------------------------------------
 CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
+GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: an s-bot's
+#   6.5 N weight on its wheels and casters sinks it by about 0.1 mm
 CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
 CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
 MAX_PENETRATION = 0.01  # m: a trial with deeper penetration is flagged as diverged
@@ -111,7 +113,6 @@ PROXIMITY_FRONT_LEFT = 1  # index of N3: 24 deg left of the gripper [choice]
 PROXIMITY_FRONT_RIGHT = PROXIMITY_COUNT - 1  # index of N4: 24 deg right
 LIGHT_COUNT = 8  # [specs] light sensors around the turret
 LIGHT_SATURATION = 1.0  # sensor units: readings are clipped here
-LIGHT_APERTURE = math.radians(180)  # [choice] each sensor sees a half-plane (cosine law)
 SOUND_COUNT = 3  # [paper] Sec. 5.1.1: three directional microphones
 SOUND_RANGE = 1.5  # m [choice] a tone is heard up to here (falls linearly to 0)
 SOUND_DIRECTIONS = (0.0, 2 * math.pi / 3, -2 * math.pi / 3)  # rad in the chassis frame [choice]

@@ -55,7 +55,7 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
         "torques": named(TorqueSensor(i, world.planar, plant.num_actuators(robot.instance)), "torques"),
     }
     sensors["features"] = named(FeatureExtraction(i), "features")
-    gripper = named(Gripper(i, world.num_robots), "gripper")
+    gripper = named(Gripper(i), "gripper")
     for system in list(sensors.values()) + [gripper]:
         if system.HasInputPort("scene"):
             builder.Connect(scene_port, system.GetInputPort("scene"))

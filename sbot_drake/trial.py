@@ -2,10 +2,11 @@
 
 pydrake never frees a diagram that holds Python systems (REFERENCE.md sec. 5), so a
 `TrialRunner` builds one and reuses it: each trial copies a prepared template context
-(welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom, places the robots from
-the trial's seed, and steps the simulator one control period (0.1 s) at a time. Between
-steps the gripper and turret actuation is carried out (Drake wants constraint status and
-gains changed between AdvanceTo() calls) and a record row is taken.
+(welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom,
+places the robots from the trial's seed, and steps the simulator one control period
+(0.1 s) at a time. At each control instant a record row is taken and the gripper and
+turret commands are carried out (Drake wants constraint status and joint locks changed
+between AdvanceTo() calls).
 
 A trial whose state turns NaN, whose bodies penetrate deeper than MAX_PENETRATION or move
 faster than MAX_SPEED, or whose solver fails, ends with status "diverged" and the reason;

@@ -136,7 +136,7 @@ def _add_ground(plant):
     properties = ProximityProperties()
     AddContactMaterial(
         dissipation=params.CONTACT_DISSIPATION,
-        point_stiffness=params.CONTACT_STIFFNESS * 5,
+        point_stiffness=params.GROUND_STIFFNESS,
         # Drake combines two surfaces' mu as 2 mu_a mu_b / (mu_a + mu_b): the floor's 0.6
         # gives the prey (0.6) exactly 0.6 and the wheels (WHEEL_FRICTION_3D) 0.75; the
         # casters stay frictionless.

@@ -73,10 +73,9 @@ class Gripper(LeafSystem):
     steps; barrier is 1 when `light_barrier` sees a ring between the teeth.
     """
 
-    def __init__(self, robot_index: int, num_robots: int):
+    def __init__(self, robot_index: int):
         super().__init__()
         self.robot_index = robot_index
-        self._num_robots = num_robots
         self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
         self.state_index = self.DeclareDiscreteState(BasicVector([float(GripperStatus.OPEN), float(NO_TARGET)]))
         self.DeclareVectorOutputPort("gripper", 3, self._CalcOutput)

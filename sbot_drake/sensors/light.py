@@ -4,7 +4,7 @@
 turret_yaw + 2 pi k / LIGHT_COUNT. Reading of sensor k (sensor units):
     sum over lights of intensity * max(0, cos(angle between the axis and the light)) / d^2,
 with d (m) the distance from the robot's centre to the light, floored at SBOT_RADIUS; the
-cosine law gives each sensor a half-plane of view (`LIGHT_APERTURE`), and the intensity
+cosine law gives each sensor a half-plane of view [choice], and the intensity
 falls quadratically with distance [paper Sec. 5.1.1]. The sum is clipped to
 [0, LIGHT_SATURATION], noise within NOISE_FRACTION of the saturation is added and the
 result clipped again (`base.add_noise`). Lights are not occluded (the bulbs of Exp. 2 are
