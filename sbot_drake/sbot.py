@@ -24,6 +24,22 @@ from sbot_drake.sensors.torque import TorqueSensor
 from sbot_drake.sensors.traction import TractionSensor
 
 
+# Controller input (controllers.base.SENSOR_INPUTS) -> (sensor role, output port) feeding it;
+# the "gripper" input comes from the gripper system.
+SENSOR_PORTS = {
+    "traction": ("traction", "traction"),
+    "traction4": ("traction", "traction4"),
+    "detections": ("camera", "detections"),
+    "features": ("features", "features"),
+    "proximity": ("proximity", "proximity"),
+    "light": ("light", "light"),
+    "light_front_back": ("light", "front_back"),
+    "sound": ("sound", "sound"),
+    "temperature": ("temperature", "temperature"),
+    "torques": ("torques", "torques"),
+}
+
+
 @dataclass
 class SbotSystems:
     """The systems of one s-bot's cluster, by role."""
@@ -65,21 +81,9 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
     builder.Connect(plant.get_net_actuation_output_port(robot.instance), sensors["torques"].GetInputPort("actuation"))
 
     controller = named(REGISTRY[controller_spec.kind](i, controller_spec), "controller")
-    sources = {
-        "traction": sensors["traction"].GetOutputPort("traction"),
-        "traction4": sensors["traction"].GetOutputPort("traction4"),
-        "detections": sensors["camera"].GetOutputPort("detections"),
-        "features": sensors["features"].GetOutputPort("features"),
-        "proximity": sensors["proximity"].GetOutputPort("proximity"),
-        "light": sensors["light"].GetOutputPort("light"),
-        "light_front_back": sensors["light"].GetOutputPort("front_back"),
-        "sound": sensors["sound"].GetOutputPort("sound"),
-        "temperature": sensors["temperature"].GetOutputPort("temperature"),
-        "gripper": gripper.GetOutputPort("gripper"),
-        "torques": sensors["torques"].GetOutputPort("torques"),
-    }
-    for port_name, source in sources.items():
-        builder.Connect(source, controller.GetInputPort(port_name))
+    for port_name, (role, port) in SENSOR_PORTS.items():
+        builder.Connect(sensors[role].GetOutputPort(port), controller.GetInputPort(port_name))
+    builder.Connect(gripper.GetOutputPort("gripper"), controller.GetInputPort("gripper"))
 
     drive = add_drive(builder, world, robot, controller.GetOutputPort("commands"))
     return SbotSystems(name, controller, gripper, sensors, drive)

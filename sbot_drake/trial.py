@@ -30,22 +30,14 @@ from sbot_drake.actuators.gripper import GripperActuation
 from sbot_drake.actuators.turret import TurretActuation
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.diagram import Simulation, build_simulation
+from sbot_drake.sbot import SENSOR_PORTS
 from sbot_drake.scenario import Scenario, check_duration, check_seed, draw_placement
 from sbot_drake.world import place_bodies, prepare_context
 
-# Sensor outputs a trial can record: name -> (sensor role in SbotSystems.sensors, port).
-RECORDABLE = {
-    "traction": ("traction", "traction"),
-    "traction4": ("traction", "traction4"),
-    "torques": ("torques", "torques"),
-    "proximity": ("proximity", "proximity"),
-    "light": ("light", "light"),
-    "light_front_back": ("light", "front_back"),
-    "sound": ("sound", "sound"),
-    "temperature": ("temperature", "temperature"),
-    "features": ("features", "features"),
-    "camera_nearest": ("camera", "nearest"),
-}
+# Sensor outputs a trial can record: name -> (sensor role in SbotSystems.sensors, port):
+# the vector outputs the controllers read, plus the camera's nearest-object summary.
+RECORDABLE = {name: source for name, source in SENSOR_PORTS.items() if name != "detections"}
+RECORDABLE["camera_nearest"] = ("camera", "nearest")
 
 
 @dataclass
