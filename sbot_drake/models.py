@@ -145,6 +145,16 @@ def _turret_and_jaw() -> str:
     return turret + tiny_links + joints
 
 
+def _planar_base(child: str) -> str:
+    """world -x-> base_x -y-> base_y -yaw-> child: the planar profiles' base joints."""
+    return (
+        f'<link name="base_x">{_tiny_inertial()}</link><link name="base_y">{_tiny_inertial()}</link>'
+        + _joint("x", "prismatic", "world", "base_x", (1, 0, 0))
+        + _joint("y", "prismatic", "base_x", "base_y", (0, 1, 0))
+        + _joint("yaw", "revolute", "base_y", child, (0, 0, 1))
+    )
+
+
 def _chassis_visuals() -> str:
     h = params.CHASSIS_HEIGHT
     track = params.AXLE_TRACK
@@ -158,12 +168,7 @@ def sbot_sdf(profile: str) -> str:
     """The s-bot for a fidelity profile: 'planar' (also used by 'fast') or '3d'."""
     if profile == "planar":
         chassis_mass = params.CHASSIS_MASS
-        base = (
-            f'<link name="base_x">{_tiny_inertial()}</link><link name="base_y">{_tiny_inertial()}</link>'
-            + _joint("x", "prismatic", "world", "base_x", (1, 0, 0))
-            + _joint("y", "prismatic", "base_x", "base_y", (0, 1, 0))
-            + _joint("yaw", "revolute", "base_y", "chassis", (0, 0, 1))
-        )
+        base = _planar_base("chassis")
         casters = ""
     elif profile == "3d":
         chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS
@@ -208,15 +213,12 @@ def prey_sdf(profile: str) -> str:
     inertial = _cylinder_inertial(params.PREY_MASS, r, h, h / 2)
     if profile == "planar":
         body = (
-            f'<link name="base_x">{_tiny_inertial()}</link><link name="base_y">{_tiny_inertial()}</link>'
-            + '<link name="prey">'
+            '<link name="prey">'
             + inertial
             + visuals
             + _collision("ring", _sphere(r), _pose(z=params.CONTACT_HEIGHT), params.CONTACT_FRICTION)
             + "</link>"
-            + _joint("x", "prismatic", "world", "base_x", (1, 0, 0))
-            + _joint("y", "prismatic", "base_x", "base_y", (0, 1, 0))
-            + _joint("yaw", "revolute", "base_y", "prey", (0, 0, 1))
+            + _planar_base("prey")
         )
     elif profile == "3d":
         body = (
