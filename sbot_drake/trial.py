@@ -185,7 +185,7 @@ class TrialRunner:
         state = plant.GetPositionsAndVelocities(plant_context)
         if not np.all(np.isfinite(state)):
             return "state is not finite (NaN or inf)"
-        v = plant.GetVelocities(plant_context)
+        v = state[plant.num_positions():]
         speeds = np.hypot(v[self._translation_v[:, 0]], v[self._translation_v[:, 1]])
         if len(speeds) and speeds.max() > params.MAX_SPEED:
             k = int(np.argmax(speeds))
