@@ -13,8 +13,12 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
+from sbot_drake import params
+from sbot_drake.actuators.drive import add_drive
 from sbot_drake.actuators.gripper import ConnectionGraph
+from sbot_drake.controllers.base import make_commands
 from sbot_drake.sbot import SbotSystems, add_sbot
 from sbot_drake.scenario import Scenario
 from sbot_drake.snapshot import SceneSnapshot
@@ -82,17 +86,13 @@ def build_bare_plant(scenario: Scenario, times=None, commands=None):
     until times[k + 1]). Without them every robot is commanded full speed ahead.
     Gripper connections are the caller's to replay (actuators/gripper.Welds).
     Returns (diagram, world)."""
-    from pydrake.trajectories import PiecewisePolynomial
-
-    from sbot_drake.actuators.drive import add_drive
-    from sbot_drake.controllers.base import make_commands
-
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
     _fix_prey(builder, world)
     for i, robot in enumerate(world.robots):
         if commands is None:
-            source = ConstantVectorSource(make_commands(left=6.5, right=6.5))
+            full = params.WHEEL_SPEED_LIMIT
+            source = ConstantVectorSource(make_commands(left=full, right=full))
         else:
             held = PiecewisePolynomial.ZeroOrderHold(np.append(times, times[-1] + 1.0), np.vstack([commands[:, i], commands[-1:, i]]).T)
             source = TrajectorySource(held)

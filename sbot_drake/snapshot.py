@@ -60,7 +60,7 @@ class SceneSnapshot(LeafSystem):
         self._commands = [
             self.DeclareVectorInputPort(f"{r.name}_commands", NUM_COMMANDS) for r in world.robots
         ]
-        self._parameter = self.DeclareNumericParameter(BasicVector([float(world.scenario.seed), float(world.scenario.noise)]))
+        self.DeclareNumericParameter(BasicVector([float(world.scenario.seed), float(world.scenario.noise)]))
         self.DeclareAbstractOutputPort("scene", lambda: AbstractValue.Make(self.empty()), self._CalcScene)
 
     def empty(self) -> Scene:
