@@ -22,7 +22,7 @@ from sbot_drake.controllers.base import make_commands
 from sbot_drake.sbot import SbotSystems, add_sbot
 from sbot_drake.scenario import Scenario
 from sbot_drake.snapshot import SceneSnapshot
-from sbot_drake.world import World, add_world
+from sbot_drake.world import World, add_world, make_prey_anchor
 
 
 @dataclass
@@ -37,13 +37,14 @@ class Simulation:
 
 
 def _fix_prey(builder, world: World) -> None:
-    """The prey's friction servos hold it at rest: constant zero set-points."""
+    """Planar profiles: the prey's friction actuators follow a stick-slip anchor fed by the
+    prey's own state (world.make_prey_anchor, a C++ system)."""
     if world.prey_instance is None or not world.planar:
         return
-    port = world.plant.get_desired_state_input_port(world.prey_instance)
-    source = builder.AddSystem(ConstantVectorSource(np.zeros(port.size())))
-    source.set_name("prey/friction_setpoint")
-    builder.Connect(source.get_output_port(0), port)
+    anchor = builder.AddSystem(make_prey_anchor(world))
+    anchor.set_name("prey/friction_setpoint")  # the stick-slip anchor
+    builder.Connect(world.plant.get_state_output_port(world.prey_instance), anchor.get_input_port(0))
+    builder.Connect(anchor.get_output_port(0), world.plant.get_desired_state_input_port(world.prey_instance))
 
 
 def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:

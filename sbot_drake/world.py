@@ -1,9 +1,10 @@
 """The physical world: one MultibodyPlant + SceneGraph holding the s-bots, the prey and the arena.
 
 `add_world(builder, scenario)` parses the models of `models/sdf/`, adds the drive, turret and
-prey-friction actuators (SAP's implicit PD actuators: velocity servos whose effort saturates,
-see docs/CHOICES.md), declares one weld constraint per (gripper, target ring) pair, and
-returns a `World` of handles. Nothing here knows about sensors or controllers.
+prey-friction actuators (SAP's implicit PD actuators whose effort saturates: velocity servos
+for the drives, springs towards a stick-slip anchor for the prey, see docs/CHOICES.md),
+declares one weld constraint per (gripper, target ring) pair, and returns a `World` of
+handles. Nothing here knows about sensors or controllers.
 
 The planar profiles drive each chassis through prismatic x, y and revolute yaw joints whose
 velocity servos are fed the treels' kinematics (actuators/drive.py); the 3d profile drives
@@ -19,6 +20,10 @@ from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
 from pydrake.multibody.tree import ModelInstanceIndex, PdControllerGains
+from pydrake.symbolic import Variable, if_then_else
+from pydrake.symbolic import max as sym_max
+from pydrake.symbolic import min as sym_min
+from pydrake.systems.primitives import SymbolicVectorSystem
 
 from sbot_drake import params
 from sbot_drake.arenas import Arena
@@ -124,11 +129,46 @@ def _add_prey(plant, parser, profile: str):
     if profile != "planar":
         return instance, body, ()
     joints = tuple(plant.GetJointByName(n, instance) for n in ("x", "y", "yaw"))
-    # Coulomb friction with the floor as a velocity servo to rest saturated at mu m g.
+    # Coulomb friction with the floor: a spring (and damper) towards a stick-slip anchor,
+    # saturated at mu m g (make_prey_anchor moves the anchor). Rotation: a uniform disc of
+    # Coulomb friction, torque limit mu m g 2R/3, gains scaled by R^2.
     for j, effort in zip(joints, (params.PREY_FRICTION_FORCE, params.PREY_FRICTION_FORCE, params.PREY_YAW_FRICTION_TORQUE)):
-        gain = params.PREY_VELOCITY_GAIN * (1.0 if j.name() != "yaw" else params.PREY_RADIUS**2)
-        _add_actuator(plant, j, effort, 0.0, gain)
+        scale = 1.0 if j.name() != "yaw" else params.PREY_RADIUS**2
+        _add_actuator(plant, j, effort, params.PREY_ANCHOR_STIFFNESS * scale, params.PREY_VELOCITY_GAIN * scale)
     return instance, body, joints
+
+
+def make_prey_anchor(world: World) -> SymbolicVectorSystem:
+    """Planar profiles: the set-point of the prey's friction actuators, a stick-slip anchor.
+
+    Input: the prey's plant state [q; v] (x, y, yaw order, as its joints and actuators).
+    Output: the desired state [q_d; 0] of its x, y, yaw actuators, where q_d is the anchor
+    a, dragged along so that it never lies more than the stiction travel s from q:
+    q_d = q - clip(q - a, s). The spring force kp (q_d - q) is then at most kp s = the
+    friction force: below it the prey sticks (it yields by at most s elastically and comes
+    back), at it the anchor slides along behind and the friction force stays mu m g against
+    the motion (plus damping, clipped by the same effort limit). A discrete system of the
+    plant's period keeps a in its state; its last state element is 0 in a fresh context, and
+    then q_d = q, so every trial starts with the anchor wherever the prey was placed."""
+    plant, instance = world.plant, world.prey_instance
+    all_positions = np.arange(plant.num_positions(), dtype=float)
+    positions = plant.GetPositionsFromArray(instance, all_positions)
+    index = [int(np.flatnonzero(positions == j.position_start())[0]) for j in world.prey_joints]
+    state = [Variable(f"prey_x{k}") for k in range(2 * len(index))]
+    anchor = [Variable(f"anchor{k}") for k in range(len(index))]
+    ready = Variable("ready")
+    travel = (params.PREY_STICTION_TRAVEL, params.PREY_STICTION_TRAVEL, params.PREY_YAW_STICTION_TRAVEL)
+    held = []
+    for k, a, s in zip(index, anchor, travel):
+        q = state[k]
+        held.append(if_then_else(ready > 0.5, q - sym_max(-s, sym_min(s, q - a)), q))
+    return SymbolicVectorSystem(
+        state=anchor + [ready],
+        input=state,
+        dynamics=held + [1.0 + 0.0 * ready],
+        output=held + [0.0] * len(index),
+        time_period=world.scenario.time_step,
+    )
 
 
 def _add_ground(plant):

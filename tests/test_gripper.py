@@ -208,8 +208,8 @@ def _distance_to_prey(record, robot: int = 0) -> np.ndarray:
 def test_prey_can_be_gripped_but_not_moved_by_one():
     # One s-bot gripping the prey (target index N = 1) and backing away demands
     # K_v v_max = 5.04 N, saturating at 3.88 N (1.94 N per treel), far below the prey's
-    # friction 0.6 * 2.31 * 9.81 = 13.6 N. The prey's friction servo (2000 N/(m/s)) lets it
-    # creep at 3.88 / 2000 = 1.9 mm/s.
+    # friction 0.6 * 2.31 * 9.81 = 13.6 N. The prey's stick-slip anchor spring yields by
+    # 3.88 N / PREY_ANCHOR_STIFFNESS = 0.29 mm and holds it there (tests/test_prey.py).
     prey_x = R + 0.010 + params.PREY_RADIUS
     _, record = run_script(f"""
         profile: planar
@@ -223,9 +223,9 @@ def test_prey_can_be_gripped_but_not_moved_by_one():
     assert record.events[0] == (0.0, 0, "connect", 1)
     assert tuple(record.gripper[1, 0]) == (CONNECTED, 1)
     assert record.final_edges == [(0, 1)]
-    creep = params.DRIVE_FORCE_LIMIT / params.PREY_VELOCITY_GAIN
-    prey_speed = (record.prey[step(1.0), 0] - record.prey[-1, 0]) / 2.0
-    assert prey_speed == pytest.approx(creep, rel=0.1)
+    elastic = params.DRIVE_FORCE_LIMIT / params.PREY_ANCHOR_STIFFNESS
+    assert record.prey[-1, 0] - prey_x == pytest.approx(-elastic, rel=0.05)
+    assert abs(record.prey[-1, 0] - record.prey[step(2.0), 0]) < 1e-5  # no creep
     assert np.abs(_distance_to_prey(record) - (R + params.PREY_RADIUS + 0.010)).max() < 2e-3
     left, right, _ = record.signals["torques"][-1, 0]
     assert (left, right) == pytest.approx((-params.DRIVE_FORCE_LIMIT / 2,) * 2, rel=0.02)
@@ -251,16 +251,16 @@ def _prey_team(count: int) -> str:
     # Sliding prey: friction saturates at F = 13.6 N, so n K_v (v_max - v) = F and
     # v = v_max - F / (n K_v): 6 -> 0.0825 m/s (the paper's 55% of v_max, by the choice
     # of K_v); 4 -> 0.0488 m/s. Three can give at most 3 * 3.88 = 11.6 N < 13.6 N: the
-    # prey only creeps, at 11.6 / 2000 = 5.8 mm/s.
+    # prey does not move (its anchor spring holds it, 0.86 mm from where it started).
     (6, V_MAX - params.PREY_FRICTION_FORCE / (6 * K_V)),
     (4, V_MAX - params.PREY_FRICTION_FORCE / (4 * K_V)),
-    (3, 3 * params.DRIVE_FORCE_LIMIT / params.PREY_VELOCITY_GAIN),
+    (3, 0.0),
 ])
 def test_prey_transport_speed_by_team_size(count, speed):
     _, record = run_script(_prey_team(count))
     assert sorted(record.final_edges) == [(i, count) for i in range(count)]
     prey_speed = (record.prey[-1, 0] - record.prey[step(3.0), 0]) / 1.0  # steady, 1 s after the start
-    assert prey_speed == pytest.approx(speed, rel=0.02)
+    assert prey_speed == pytest.approx(speed, rel=0.02, abs=1e-5)
 
 
 # --- a free turret on a connected s-bot ------------------------------------------------
