@@ -1,0 +1,103 @@
+"""WorkerPool: task order, independence of the worker count, errors, worker reuse."""
+from __future__ import annotations
+
+import os
+
+import pytest
+from parallel_helpers import failing_factory, make_worker
+
+from sbot_drake.parallel import TaskError, WorkerPool, default_workers
+
+
+def tasks(n: int, fail: int | None = None) -> list[dict]:
+    return [{"seed": 1000 + i, "fail": i == fail} for i in range(n)]
+
+
+def values(results: list[dict]) -> list[tuple[int, float]]:
+    return [(r["seed"], r["value"]) for r in results]
+
+
+def test_workers_must_be_positive():
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="workers must be an integer >= 1"):
+            WorkerPool(make_worker, workers=bad)
+
+
+def test_default_workers_is_at_least_one():
+    assert default_workers() >= 1
+
+
+def test_in_process_order_reuse_and_progress():
+    seen = []
+    with WorkerPool(make_worker, workers=1, init_args=(2.0,)) as pool:
+        first = pool.map(tasks(5), progress=lambda done, total: seen.append((done, total)))
+        second = pool.map(tasks(3))
+    assert [r["seed"] for r in first] == [1000, 1001, 1002, 1003, 1004]
+    assert seen == [(0, 5), (1, 5), (2, 5), (3, 5), (4, 5), (5, 5)]
+    # one worker built lazily and reused across map calls
+    assert [r["calls"] for r in first + second] == [1, 2, 3, 4, 5, 6, 7, 8]
+    assert len({r["builds"] for r in first + second}) == 1
+    assert pool.map is not None and WorkerPool(make_worker).map([]) == []
+
+
+def test_in_process_error_names_task():
+    with WorkerPool(make_worker, workers=1) as pool, \
+            pytest.raises(TaskError, match=r"task 2 of 4 failed") as info:
+        pool.map(tasks(4, fail=2))
+    assert info.value.index == 2
+    assert "ValueError: boom in task with seed 1002" in str(info.value)
+
+
+def test_two_workers_equal_one_and_reuse_processes():
+    """One spawned pool exercises order, determinism, reuse, progress and errors."""
+    work = tasks(12)
+    with WorkerPool(make_worker, workers=1, init_args=(3.0,)) as pool:
+        serial = pool.map(work)
+    seen = []
+    with WorkerPool(make_worker, workers=2, init_args=(3.0,)) as pool:
+        parallel = pool.map(work, progress=lambda done, total: seen.append((done, total)))
+        again = pool.map(work)
+        with pytest.raises(TaskError, match=r"task 3 of 6 failed") as info:
+            pool.map([dict(t, fail=i in (3, 5)) for i, t in enumerate(tasks(6))])
+        after_error = pool.map(work[:4])
+    assert values(parallel) == values(serial) == values(again)
+    assert values(after_error) == values(serial[:4])
+    assert seen == [(i, 12) for i in range(13)]
+    # each process built its worker once, in the initializer, and kept it across map calls
+    pids = {r["pid"] for r in parallel + again + after_error}
+    assert 1 <= len(pids) <= 2 and os.getpid() not in pids  # ran in the children
+    assert all(r["builds"] == 1 for r in parallel + again + after_error)
+    assert sum(max(r["calls"] for r in parallel + again + after_error if r["pid"] == pid)
+               for pid in pids) == 12 + 12 + 4 + 4  # 4 successful tasks of the failing map
+    assert "ValueError: boom in task with seed 1003" in str(info.value)
+    assert "Traceback" in info.value.remote_traceback
+
+
+def test_factory_failure_is_reported():
+    with WorkerPool(failing_factory, workers=1) as pool, \
+            pytest.raises(TaskError, match="worker factory failed"):
+        pool.map(tasks(2))
+
+
+def test_closed_pool_rejects_map():
+    pool = WorkerPool(make_worker, workers=1)
+    pool.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        pool.map(tasks(1))
+
+
+def test_spawned_factory_failure_and_interrupt_terminate_children():
+    with WorkerPool(failing_factory, workers=2) as pool, \
+            pytest.raises(TaskError, match="(?s)task 0 of 3 failed.*factory cannot build"):
+        pool.map(tasks(3))
+
+    def interrupt(done, total):
+        if done == 1:
+            raise KeyboardInterrupt
+
+    pool = WorkerPool(make_worker, workers=2)
+    with pytest.raises(KeyboardInterrupt):
+        pool.map(tasks(6), progress=interrupt)
+    assert pool._pool is None  # children terminated
+    with pytest.raises(RuntimeError, match="closed"):
+        pool.map(tasks(1))
