@@ -5,6 +5,7 @@
     sbot-drake diagram [SCENARIO] [--out DIR]
     sbot-drake bench [--quick] [--json FILE]
     sbot-drake models [--out DIR]
+    sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
 
 Exit status: 0 done, 1 the trial diverged (its log is saved all the same), 2 bad input
 (scenario, option values): then the message names the field or robot and nothing is written.
@@ -18,6 +19,9 @@ import sys
 import time
 from pathlib import Path
 
+from sbot_drake.controllers.weights import WeightsError
+from sbot_drake.evolution import CheckpointError, GenotypeError
+from sbot_drake.experiment1.commands import OptionError
 from sbot_drake.scenario import ScenarioError, check_duration, check_seed, load_scenario
 from sbot_drake.trial import RECORDABLE, TrialRunner
 
@@ -155,6 +159,10 @@ def build_parser() -> argparse.ArgumentParser:
                                  description="Rewrite the SDF models from sbot_drake/params.py.")
     models.add_argument("--out", type=Path, metavar="DIR", help="output folder (default: models/sdf/)")
     models.set_defaults(handler=_models)
+
+    from sbot_drake.experiment1.commands import add_commands
+
+    add_commands(commands)
     return parser
 
 
@@ -166,7 +174,7 @@ def main(argv: list[str] | None = None) -> int:
         return int(exit_.code or 0)
     try:
         return args.handler(args)
-    except (ScenarioError, UsageError) as error:
+    except (ScenarioError, UsageError, OptionError, CheckpointError, GenotypeError, WeightsError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
 

@@ -75,14 +75,31 @@ GRIPPER_BARRIER_MAX = 0.020  # m ... to 20 mm in front of it (the "large accepta
 GRIPPER_MAX_MISALIGNMENT = math.radians(35)  # [choice] largest angle between the gripper's
 #   axis and the line to the ring's centre at which a grasp still holds (Sec. 3: "grasp at
 #   a wide angle range")
+GRIPPER_BARRIER_FIELD = math.radians(45)  # [choice] the light barrier sees a ring up to
+#   this angle; between 35 and 45 deg the barrier trips but the grasp fails (Sec. 4.2.1:
+#   failures "detected by monitoring the aperture of the grasping device")
 
 # --- prey ---------------------------------------------------------------------------------
 PREY_RADIUS = 0.10  # m [choice] diameter not in the text; Fig. 5 shows it about 1.7x an s-bot
 PREY_HEIGHT = 0.12  # m [choice]
 PREY_YAW_FRICTION_TORQUE = PREY_FRICTION_FORCE * PREY_RADIUS * 2 / 3  # N m: uniform disc
 #   of Coulomb friction, torque = mu m g (2/3) R
-PREY_VELOCITY_GAIN = 2000.0  # N/(m/s) [choice] a stiff velocity servo to zero, saturated at
-#   the friction force: Coulomb friction that is implicit in SAP (stable at dt = 0.1 s)
+# Planar profiles: Coulomb friction with the floor as SAP PD actuators on the prey's x, y and
+# yaw joints, saturated at the friction force (torque), pulling towards a stick-slip anchor
+# that follows the prey whenever the spring would exceed the limit (world.make_prey_anchor).
+PREY_STICTION_TRAVEL = 1.0e-3  # m [choice] elastic travel before the prey slips: under any
+#   pull below the friction force it yields by less than 1 mm and stays there (springing
+#   back when released), where a velocity servo alone creeps (SAP caps a PD's stiffness at
+#   its near-rigid limit: a pure damper let 3 s-bots creep at 0.13 mm/s, ~8 mm a minute, in
+#   the fast profile whatever the gain). 0.1 mm made SAP fail to converge at dt = 0.01 s
+#   when a sliding prey came to rest; 0.3 mm passed; 1 mm keeps a margin
+PREY_ANCHOR_STIFFNESS = PREY_FRICTION_FORCE / PREY_STICTION_TRAVEL  # 1.36e4 N/m [choice]:
+#   saturates exactly at the friction force at PREY_STICTION_TRAVEL
+PREY_YAW_STICTION_TRAVEL = PREY_YAW_FRICTION_TORQUE / (PREY_ANCHOR_STIFFNESS * PREY_RADIUS**2)  # rad:
+#   6.7 mrad, the yaw spring's stiffness being PREY_ANCHOR_STIFFNESS R^2
+PREY_VELOCITY_GAIN = 2000.0  # N/(m/s) [choice] the actuators' damping: overdamps the anchor
+#   spring on the prey's mass (ratio 2000 / (2 sqrt(1.36e4 * 2.31)) = 5.7); while sliding the
+#   spring alone saturates the force, so the sliding friction is exactly mu m g
 
 # --- contact ------------------------------------------------------------------------------
 CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
@@ -103,6 +120,9 @@ FEATURE_RED_FIELD = math.radians(45)  # [paper] App. A.1: red objects count only
 #   left and right of the heading
 FEATURE_COLLISION_DISTANCE = 0.25  # m [choice] App. A.1's D, the distance under which there
 #   is a high risk of collision: about two body diameters between centres
+FEATURE_BLUE_ANGLE = math.radians(45)  # [choice] App. A.1 / Fig. 16: a blue object nearer than
+#   the red one hides it (N1, N2) = (0, 0) when within this angle beta of the red one's
+#   direction, or nearer than D
 FEATURE_AHEAD_FAR = math.radians(10)  # [choice] App. A.1 / Fig. 17: a red object farther than
 #   D counts as straight ahead, (N1, N2) = (1, 1), within this angle of the heading ...
 FEATURE_AHEAD_NEAR = math.radians(30)  # [choice] ... and within this one when nearer than D:
@@ -117,8 +137,6 @@ SOUND_COUNT = 3  # [paper] Sec. 5.1.1: three directional microphones
 SOUND_RANGE = 1.5  # m [choice] a tone is heard up to here (falls linearly to 0)
 SOUND_DIRECTIONS = (0.0, 2 * math.pi / 3, -2 * math.pi / 3)  # rad in the chassis frame [choice]
 TRACTION_SATURATION = 2 * DRIVE_FORCE_LIMIT  # N [choice] two s-bots pulling against each other
-TORQUE_STAGNATION = 0.9 * DRIVE_FORCE_LIMIT  # N [choice] treel force at which Algorithm II
-#   declares stagnation (used by the transport module)
 
 # --- arenas -------------------------------------------------------------------------------
 BEACON_DISTANCE = 2.25  # m [paper] Sec. 4.1: prey to light beacon
@@ -130,3 +148,35 @@ WALL_THICKNESS = 0.02  # m [choice]
 WALL_HEIGHT = 0.15  # m [choice] taller than an s-bot: walls block cameras and IR
 BEACON_INTENSITY = 1.0  # sensor units at 1 m [choice]: an s-bot 1 m away reads 1 (saturated)
 BEACON_HEIGHT = 0.30  # m [choice] visual only
+
+# --- Experiment 1 controllers (Sec. 4.2) ----------------------------------------------------
+LIFESPAN = 300.0  # s [paper] Algorithm I line 19 and Algorithm II line 15: an s-bot stops
+#   if it has not connected (assembly) or brought the prey home (transport) by then
+PERCEPTRON_WEIGHT_RANGE = 10.0  # [choice] evolved weights and biases lie in [-10, 10]: wide
+#   enough to saturate the logistic outputs from binary inputs
+STAGNATION_TREEL_FORCE = 0.95 * DRIVE_FORCE_LIMIT / 2  # N [choice] Algorithm II line 4: a
+#   treel pushing with 95% of its share of the drive's force limit is stalled; one s-bot of
+#   a structure that moves the prey (4 or more pulling) stays below it (4: 1.70 N per treel)
+STAGNATION_TURRET_TORQUE = 0.95 * TURRET_TORQUE_LIMIT  # N m [choice] likewise for the turret
+STAGNATION_STEPS = 5  # [choice] control steps (0.5 s) the readings must stay above threshold:
+#   longer than the start-up transient of a pull (the prey is under way within ~0.1 s)
+RECOVERY_STEPS = 5  # [choice] Algorithm II line 6: the recovery move lasts 0.5 s ...
+RECOVERY_WHEEL_SPEED = -0.5 * WHEEL_SPEED_LIMIT  # rad/s ... backing off at half speed
+HARD_ALIGNMENT_ANGLE = math.radians(45)  # [choice] Algorithm II line 7: "risk of stagnation"
+#   when the chassis is more than this off the light's direction: turn on the spot
+HARD_ALIGNMENT_GAIN = 2 * WHEEL_SPEED_LIMIT / math.pi  # rad/s per rad [choice] on-the-spot
+#   turning speed per radian of mismatch (full speed at 90 deg), so it does not overshoot
+PROBE_PERIOD = 20.0  # s [choice] collective start rule (Sec. 4.4's proposal, our design):
+#   every PROBE_PERIOD s of trial time, connected s-bots that still wait for blue ones try
+#   a pull together ...
+PROBE_DURATION = 3.0  # s ... for this long; if none of their treels stalls (the structure
+#   moves the prey), they keep transporting; otherwise they wait for the next probe
+
+# --- Experiment 1 arena (Sec. 4.1, Fig. 6a) -------------------------------------------------
+START_POINT_COUNT = 16  # [paper] starting points around the prey
+START_RADIUS = 0.50  # m [choice] Fig. 6a's coordinates are not in the text: the 16 points lie
+#   on a circle of this radius around the prey's centre, every 22.5 deg (34 cm from the
+#   prey's edge, 8 cm between neighbouring s-bots), all within camera range of the prey
+START_YAWS_DEG = (0.0, 90.0, 180.0, 270.0)  # [paper] 4 directions; [choice] the world's
+#   axes (+x points at the beacon), so a robot may start facing away from the prey
+TRANSPORT_ROBOTS = 6  # [paper] s-bots per trial

@@ -168,11 +168,12 @@ def write_replay(
     record: tuple[str, ...] = (),
     title: str = "sbot-drake replay",
     progress=None,
+    stop=None,
 ) -> TrialRecord:
     """Run one trial of `scenario` (seed and duration in s default to the scenario's) with a
     Meshcat recording and write it to `html_path` as one offline HTML file. Returns the
     trial's record (with the sensor outputs named in `record`), so a caller can save it too.
-    `progress(t, duration)` is passed on to `TrialRunner.run`."""
+    `progress(t, duration)` and `stop(runner, step)` are passed on to `TrialRunner.run`."""
     drake_log = logging.getLogger("drake")
     level = drake_log.level
     drake_log.setLevel(logging.WARNING)  # the local server's "listening at" notice
@@ -184,7 +185,7 @@ def write_replay(
     visualizer = runner.simulation.meshcat_visualizer
     annotations = _Annotations(meshcat)
     visualizer.StartRecording(set_transforms_while_recording=False)
-    trial = runner.run(seed=seed, duration=duration, on_step=annotations.record_step, progress=progress)
+    trial = runner.run(seed=seed, duration=duration, on_step=annotations.record_step, progress=progress, stop=stop)
     visualizer.StopRecording()
     visualizer.PublishRecording()
     _add_zones(meshcat, scenario)

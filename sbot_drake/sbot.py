@@ -37,6 +37,7 @@ SENSOR_PORTS = {
     "sound": ("sound", "sound"),
     "temperature": ("temperature", "temperature"),
     "torques": ("torques", "torques"),
+    "turret_angle": ("torques", "turret_angle"),
 }
 
 

@@ -63,10 +63,16 @@ class ScheduleStep:
 @dataclass
 class ControllerSpec:
     """Which controller drives a robot. `kind` names a registered controller
-    (sbot_drake.controllers.REGISTRY); `schedule` feeds the scripted one."""
+    (sbot_drake.controllers.REGISTRY): 'scripted' plays `schedule`; 'modular' is
+    Experiment 1's assembly + transport controller, with the perceptron's 15 `weights`
+    (empty: the evolved weights shipped in sbot_drake/data) and the transport module's
+    `start_rule` ('paper' or 'collective', controllers/transport.py); 'disabled' is an
+    s-bot that never moves (ring blue)."""
 
     kind: str = "scripted"
     schedule: List[ScheduleStep] = field(default_factory=lambda: [ScheduleStep()])
+    weights: List[float] = field(default_factory=list)
+    start_rule: str = "paper"
 
 
 @dataclass
@@ -80,15 +86,30 @@ class RobotSpec:
 
 
 @dataclass
+class PointSpec:
+    """A position (m)."""
+
+    x: float = 0.0
+    y: float = 0.0
+
+
+@dataclass
 class RandomRobots:
-    """`count` s-bots placed uniformly at random (from the trial seed) in a rectangle,
-    headings uniform, none overlapping another body."""
+    """`count` s-bots placed at random (from the trial seed), none overlapping another body.
+
+    Positions: uniform in the rectangle [x_min, x_max] x [y_min, y_max], or, when `points`
+    lists candidate positions [{x: .., y: ..}, ...] (m), drawn from them without replacement
+    (Sec. 4.1: "uniformly sampling without replacement from a set of 16 specific starting
+    points"). Headings: uniform, or drawn from `yaws_deg` (deg) when given ("chosen randomly
+    from a set of 4 specific directions")."""
 
     count: int = 0
     x_min: float = -1.0
     x_max: float = 1.0
     y_min: float = -1.0
     y_max: float = 1.0
+    points: List[PointSpec] = field(default_factory=list)
+    yaws_deg: List[float] = field(default_factory=list)
     controller: ControllerSpec = field(default_factory=ControllerSpec)
 
 
@@ -139,6 +160,8 @@ class Scenario:
     walls: List[WallSpec] = field(default_factory=list)
     lights: List[LightSpec] = field(default_factory=list)
     zones: List[ZoneSpec] = field(default_factory=list)
+    disabled_robots: List[int] = field(default_factory=list)  # indices of broken s-bots:
+    #   whatever their controller, they never move and keep a blue ring (Sec. 4.4 variant)
 
     @property
     def time_step(self) -> float:
@@ -155,7 +178,9 @@ class Scenario:
     def controllers(self) -> list[ControllerSpec]:
         """Controller of every robot in index order: listed robots, then random groups."""
         listed = [robot.controller for robot in self.robots]
-        return listed + [g.controller for g in self.random_robots for _ in range(g.count)]
+        specs = listed + [g.controller for g in self.random_robots for _ in range(g.count)]
+        return [dataclasses.replace(spec, kind="disabled") if i in self.disabled_robots else spec
+                for i, spec in enumerate(specs)]
 
     def arena_model(self) -> Arena:
         """The named arena plus this scenario's extra walls, lights and zones."""
@@ -233,6 +258,12 @@ def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
 
     if spec.kind not in REGISTRY:
         raise ScenarioError(f"{source}: {where}.controller.kind: unknown controller {spec.kind!r}; choose one of {', '.join(sorted(REGISTRY))}")
+    from sbot_drake.controllers.transport import START_RULES
+
+    if spec.start_rule not in START_RULES:
+        raise ScenarioError(f"{source}: {where}.controller.start_rule: unknown rule {spec.start_rule!r}; choose one of {', '.join(START_RULES)}")
+    if spec.weights and len(spec.weights) != 15:
+        raise ScenarioError(f"{source}: {where}.controller.weights: the assembly perceptron needs 15 weights, not {len(spec.weights)}")
     for k, step in enumerate(spec.schedule):
         here = f"{where}.controller.schedule[{k}]"
         if step.gripper not in ("open", "close"):
@@ -279,6 +310,12 @@ def validate(scenario: Scenario, source: str = "<string>") -> None:
             raise ScenarioError(f"{source}: {where}.count: must be >= 0, not {group.count}")
         if group.x_max <= group.x_min or group.y_max <= group.y_min:
             raise ScenarioError(f"{source}: {where}: empty region (x_min < x_max and y_min < y_max needed)")
+        if group.points and group.count > len(group.points):
+            raise ScenarioError(f"{source}: {where}.count: {group.count} robots cannot be drawn without replacement from {len(group.points)} points")
+        if group.points:
+            starts = [RobotSpec(x=p.x, y=p.y) for p in group.points]
+            labels = [f"{where}.points[{n}]" for n in range(len(starts))]
+            _check_overlaps(starts, scenario.prey, scenario.arena_model().walls, source, labels)
         _check_controller(group.controller, where, source)
     for k, robot in enumerate(scenario.robots):
         _check_controller(robot.controller, f"robots[{k}] (sbot{k})", source)
@@ -287,27 +324,32 @@ def validate(scenario: Scenario, source: str = "<string>") -> None:
             raise ScenarioError(f"{source}: zones[{k}].temperature: must be 0 (low) or 1 (high)")
     if scenario.num_robots == 0:
         raise ScenarioError(f"{source}: robots: the scenario places no s-bot")
+    for k, index in enumerate(scenario.disabled_robots):
+        if not 0 <= index < scenario.num_robots:
+            raise ScenarioError(f"{source}: disabled_robots[{k}]: no robot {index} (the scenario has {scenario.num_robots})")
     _check_overlaps(scenario.robots, scenario.prey, scenario.arena_model().walls, source)
 
 
-def _check_overlaps(robots: list[RobotSpec], prey: Optional[PreySpec], walls, source: str) -> None:
-    bodies = [(f"sbot{k}", r.x, r.y, params.SBOT_RADIUS) for k, r in enumerate(robots)]
+def _check_overlaps(robots: list[RobotSpec], prey: Optional[PreySpec], walls, source: str,
+                    labels: Optional[list[str]] = None) -> None:
+    """Raise ScenarioError if two bodies, or a body and a wall, overlap. `labels` name the
+    robots in the message (default "robots[k] (sbotk)")."""
+    labels = labels or [f"robots[{k}] (sbot{k})" for k in range(len(robots))]
+    bodies = [(label, r.x, r.y, params.SBOT_RADIUS) for label, r in zip(labels, robots)]
     if prey is not None:
         bodies.append(("prey", prey.x, prey.y, params.PREY_RADIUS))
-    for a, (name, x, y, radius) in enumerate(bodies):
+    for name, x, y, radius in bodies:
         for k, wall in enumerate(walls):
             gap = wall.distance(x, y) - radius
             if gap < 0:
-                where = f"robots[{a}]" if name.startswith("sbot") else name
-                raise ScenarioError(f"{source}: {where} ({name}) overlaps wall {k} by {-gap * 1000:.1f} mm")
+                raise ScenarioError(f"{source}: {name} overlaps wall {k} by {-gap * 1000:.1f} mm")
     for a in range(len(bodies)):
         for b in range(a + 1, len(bodies)):
             name_a, xa, ya, ra = bodies[a]
             name_b, xb, yb, rb = bodies[b]
             gap = math.hypot(xa - xb, ya - yb) - ra - rb
             if gap < 0:
-                where = f"robots[{a}]" if name_a.startswith("sbot") else name_a
-                raise ScenarioError(f"{source}: {where} ({name_a}) overlaps {name_b} by {-gap * 1000:.1f} mm")
+                raise ScenarioError(f"{source}: {name_a} overlaps {name_b} by {-gap * 1000:.1f} mm")
 
 
 @dataclass(frozen=True)
@@ -326,6 +368,15 @@ def draw_placement(scenario: Scenario, rng: np.random.Generator, max_tries: int 
     if scenario.prey is not None:
         occupied.append((scenario.prey.x, scenario.prey.y, params.PREY_RADIUS))
     for k, group in enumerate(scenario.random_robots):
+        if group.points:
+            chosen = rng.choice(len(group.points), size=group.count, replace=False)
+            for n in chosen:
+                x, y = group.points[int(n)].x, group.points[int(n)].y
+                if any(math.hypot(x - ox, y - oy) < params.SBOT_RADIUS + r for ox, oy, r in occupied):
+                    raise ScenarioError(f"random_robots[{k}].points[{int(n)}]: overlaps another robot or the prey")
+                poses.append((x, y, _draw_yaw(group, rng)))
+                occupied.append((x, y, params.SBOT_RADIUS))
+            continue
         for n in range(group.count):
             for _ in range(max_tries):
                 x = rng.uniform(group.x_min, group.x_max)
@@ -337,6 +388,13 @@ def draw_placement(scenario: Scenario, rng: np.random.Generator, max_tries: int 
                     break
             else:
                 raise ScenarioError(f"random_robots[{k}]: no free place for robot {n} of {group.count} after {max_tries} tries")
-            poses.append((x, y, rng.uniform(-math.pi, math.pi)))
+            poses.append((x, y, _draw_yaw(group, rng)))
             occupied.append((x, y, params.SBOT_RADIUS))
     return Placement(np.array(poses, dtype=float).reshape(-1, 3))
+
+
+def _draw_yaw(group: RandomRobots, rng: np.random.Generator) -> float:
+    """A heading (rad): one of `group.yaws_deg`, or uniform when the list is empty."""
+    if group.yaws_deg:
+        return math.radians(group.yaws_deg[int(rng.integers(len(group.yaws_deg)))])
+    return rng.uniform(-math.pi, math.pi)

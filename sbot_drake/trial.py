@@ -144,6 +144,23 @@ class TrialRunner:
             rows = [[b.floating_velocities_start_in_v() + 3, b.floating_velocities_start_in_v() + 4] for b in bodies]
         return np.array(rows, dtype=int).reshape(-1, 2)
 
+    def set_controller_parameter(self, name: str, value, robots=None) -> None:
+        """Set controller parameter `name` (e.g. the assembly "weights") of `robots` (indices;
+        default every robot whose controller has it) for all later trials. Raises ValueError
+        if no chosen controller has such a parameter or the size is wrong."""
+        value = np.asarray(value, dtype=float).reshape(-1)
+        chosen = range(self.world.num_robots) if robots is None else robots
+        targets = [self.simulation.sbots[i].controller for i in chosen]
+        targets = [c for c in targets if name in getattr(c, "parameters", {})]
+        if not targets:
+            raise ValueError(f"no controller of robots {list(chosen)} has a parameter {name!r}")
+        for controller in targets:
+            for root in (self.template, self.context):
+                vector = controller.GetMyMutableContextFromRoot(root).get_mutable_numeric_parameter(controller.parameters[name])
+                if vector.size() != value.size:
+                    raise ValueError(f"parameter {name!r} has {vector.size()} values, not {value.size}")
+                vector.SetFromVector(value)
+
     def reset(self, seed: int) -> np.ndarray:
         """Fresh context for a trial with `seed`; returns the placement (N x 3)."""
         self.context.SetTimeStateAndParametersFrom(self.template)

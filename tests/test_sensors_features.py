@@ -27,7 +27,10 @@ def blue(range_, degrees):
         ([], (0, 0)),  # (a) no object
         ([Detection(0.4, 0.0, Colour.GREEN, 1), Detection(3.0, 0.0, Colour.LIGHT, -1)], (0, 0)),  # (a)
         ([blue(0.4, 0), blue(0.6, 30)], (0, 0)),  # (b) only blue objects
-        ([blue(0.3, 60), red(0.5, 0)], (0, 0)),  # (c) a blue one nearer than the red (anywhere)
+        ([blue(0.3, 40), red(0.5, 0)], (0, 0)),  # (c) a blue one nearer, in the red's direction (beta <= 45)
+        ([blue(0.2, 120), red(0.5, 0)], (0, 0)),  # (c) a blue one nearer than D = 0.25 m, anywhere
+        ([blue(0.3, 60), red(0.5, 0)], (1, 1)),  # nearer but aside (beta 60) and beyond D: ignored
+        ([blue(0.3, 10), red(0.5, 40)], (0, 0)),  # beta 30 deg: hides the red
         ([red(0.5, 30)], (1, 0)),  # red to the left
         ([red(0.5, -30)], (0, 1)),  # red to the right
         ([red(0.5, 5)], (1, 1)),  # red ahead
@@ -40,6 +43,7 @@ def blue(range_, degrees):
         ([red(0.3, -60), blue(0.4, 0)], (0, 0)),  # ... so only blue remains
         ([red(0.3, 60), red(0.5, -20)], (0, 1)),  # ... and the nearest red IN the field counts
         ([red(0.3, 60), blue(0.4, 0), red(0.5, 0)], (0, 0)),  # blue nearer than the field's red
+        ([blue(0.3, 175), red(0.5, -40)], (0, 1)),  # beta wraps: 215 deg = -145 deg, aside
     ],
 )
 def test_rules(detections, expected):
@@ -85,3 +89,11 @@ def test_camera_feeds_feature_extraction_in_a_diagram():
     scene = make_scene([[0, 0]], prey_xy=np.array([0.5, 0.0]), prey_radius=0.1)  # red prey ahead
     diagram.get_input_port().FixValue(context, scene)
     np.testing.assert_array_equal(diagram.get_output_port().Eval(context), [1, 1])
+
+
+def test_blue_angle_edge():
+    from sbot_drake.params import FEATURE_BLUE_ANGLE
+
+    edge = math.degrees(FEATURE_BLUE_ANGLE)
+    assert extract_features([blue(0.3, edge - 0.5), red(0.5, 0)]) == (0, 0)
+    assert extract_features([blue(0.3, edge + 0.5), red(0.5, 0)]) == (1, 1)

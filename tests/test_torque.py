@@ -30,3 +30,12 @@ def test_torque_noise_within_five_percent_of_saturation():
     clean, noisy = _read(u, 0.0, noise=False), _read(u, 0.0, noise=True)
     assert not np.allclose(clean, noisy)
     assert np.all(np.abs(noisy - clean) <= params.NOISE_FRACTION * SATURATION + 1e-12)
+
+
+@pytest.mark.parametrize("turret, chassis, expected", [(0.5, 0.2, 0.3), (3.0, -3.0, 6.0 - 2 * np.pi), (-1.0, 0.0, -1.0)])
+def test_turret_encoder_reads_turret_relative_to_chassis(turret, chassis, expected):
+    sensor = TorqueSensor(0, planar=True, num_actuators=4)
+    context = sensor.CreateDefaultContext()
+    scene = make_scene(np.zeros((1, 2)), turret_yaw=turret, chassis_yaw=chassis, noise_enabled=True, noise_seed=1)
+    sensor.GetInputPort("scene").FixValue(context, AbstractValue.Make(scene))
+    assert sensor.GetOutputPort("turret_angle").Eval(context)[0] == pytest.approx(expected, abs=1e-12)

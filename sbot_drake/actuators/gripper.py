@@ -17,8 +17,11 @@ controller that keeps commanding "close" therefore retries every step).
 
 Light barrier: a ray from the turret's centre along the gripper axis; a ring (another
 s-bot's or the prey's) whose edge crosses it between GRIPPER_BARRIER_MIN and
-GRIPPER_BARRIER_MAX beyond the s-bot's own edge, seen within GRIPPER_MAX_MISALIGNMENT of
-the gripper axis, is "between the teeth".
+GRIPPER_BARRIER_MAX beyond the s-bot's own edge, seen within GRIPPER_BARRIER_FIELD of the
+gripper axis, is "between the teeth". The grasp itself holds only when the ring's centre
+lies within GRIPPER_MAX_MISALIGNMENT of the axis (narrower): a ring met at a steeper angle
+trips the barrier but the teeth slip off it, a failed grasp (CLOSED_EMPTY), which the
+assembly module detects and answers by reopening (Sec. 4.2.1).
 """
 from __future__ import annotations
 
@@ -44,8 +47,12 @@ class GripperStatus(enum.IntEnum):
 NO_TARGET = -1
 
 
-def light_barrier(scene: Scene, i: int) -> int:
-    """Index of the ring between robot i's teeth (robot index, N for the prey), or -1."""
+def light_barrier(scene: Scene, i: int, max_misalignment: float = params.GRIPPER_BARRIER_FIELD) -> int:
+    """Index of the ring between robot i's teeth (robot index, N for the prey), or -1.
+
+    `max_misalignment` (rad): the largest angle between the gripper axis and the line to
+    the ring's centre; the barrier's own field by default, GRIPPER_MAX_MISALIGNMENT for
+    whether a grasp holds."""
     centres, radii, _ = scene.circles()
     origin = scene.robot_xy[i]
     heading = np.array([np.cos(scene.turret_yaw[i]), np.sin(scene.turret_yaw[i])])
@@ -59,7 +66,7 @@ def light_barrier(scene: Scene, i: int) -> int:
     gap = hit - scene.robot_radius
     misalignment = np.abs(np.arctan2(lateral, along))
     candidates = (gap >= params.GRIPPER_BARRIER_MIN) & (gap <= params.GRIPPER_BARRIER_MAX)
-    candidates &= misalignment <= params.GRIPPER_MAX_MISALIGNMENT
+    candidates &= misalignment <= max_misalignment
     candidates[i] = False
     if not candidates.any():
         return NO_TARGET
@@ -81,7 +88,12 @@ class Gripper(LeafSystem):
         self.DeclareVectorOutputPort("gripper", 3, self._CalcOutput)
 
     def barrier_target(self, context) -> int:
+        """What the light barrier sees between the teeth (index or NO_TARGET)."""
         return light_barrier(self._scene.Eval(context), self.robot_index)
+
+    def grasp_target(self, context) -> int:
+        """What closing the teeth now would hold (index or NO_TARGET)."""
+        return light_barrier(self._scene.Eval(context), self.robot_index, params.GRIPPER_MAX_MISALIGNMENT)
 
     def _CalcOutput(self, context, output):
         status, target = context.get_discrete_state(self.state_index).value()
@@ -199,7 +211,7 @@ class GripperActuation:
                 status = GripperStatus.OPEN
             if close and status == GripperStatus.OPEN:
                 gripper = self.grippers[i]
-                found = gripper.barrier_target(gripper.GetMyContextFromRoot(root_context))
+                found = gripper.grasp_target(gripper.GetMyContextFromRoot(root_context))
                 if found == NO_TARGET:
                     self._set_status(root_context, i, GripperStatus.CLOSED_EMPTY, NO_TARGET)
                     events.append((i, "miss", NO_TARGET))

@@ -1,10 +1,29 @@
-"""Controllers, by the name a scenario file gives them (`controller.kind`)."""
-from sbot_drake.controllers.scripted import ScriptedController
+"""Controllers, by the name a scenario file gives them (`controller.kind`).
+
+Factories import their module when called, so that importing this package stays cheap and
+free of import cycles (the modular controller needs the gripper, which needs the commands).
+"""
 
 
 def _scripted(robot_index, spec):
+    from sbot_drake.controllers.scripted import ScriptedController
+
     return ScriptedController(robot_index, spec.schedule)
 
 
+def _modular(robot_index, spec):
+    from sbot_drake.controllers.modular import ModularController
+    from sbot_drake.controllers.weights import assembly_weights
+
+    return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=False)
+
+
+def _disabled(robot_index, spec):
+    from sbot_drake.controllers.modular import ModularController
+    from sbot_drake.controllers.weights import assembly_weights
+
+    return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=True)
+
+
 # kind -> factory(robot_index, ControllerSpec) -> Controller
-REGISTRY = {"scripted": _scripted}
+REGISTRY = {"scripted": _scripted, "modular": _modular, "disabled": _disabled}

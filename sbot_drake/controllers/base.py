@@ -47,6 +47,7 @@ SENSOR_INPUTS: dict[str, int | None] = {
     "temperature": 1,  # 1 high, 0 low
     "gripper": 3,  # status (GripperStatus), target (robot index, N = prey, -1 none), barrier (0/1)
     "torques": 3,  # left treel force (N), right treel force (N), turret torque (N m)
+    "turret_angle": 1,  # turret yaw relative to the chassis (rad)
 }
 
 
@@ -78,6 +79,7 @@ class Controller(LeafSystem):
         super().__init__()
         self.robot_index = robot_index
         self._inputs = {}
+        self.parameters: dict[str, int] = {}  # name -> numeric parameter index
         for name, size in SENSOR_INPUTS.items():
             if size is None:
                 self._inputs[name] = self.DeclareAbstractInputPort(name, AbstractValue.Make([]))
@@ -88,6 +90,17 @@ class Controller(LeafSystem):
         self.DeclareStateOutputPort("commands", self._commands_state)
         self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, params.CONTROL_PERIOD - CONTROL_LEAD, self._Update)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._Update)
+
+    def DeclareVectorParameter(self, name: str, default) -> int:
+        """A named numeric parameter (e.g. evolved weights): context data, so trials on one
+        diagram can differ in it (`TrialRunner.set_controller_parameter`)."""
+        index = self.DeclareNumericParameter(BasicVector(np.asarray(default, dtype=float)))
+        self.parameters[name] = index
+        return index
+
+    def parameter(self, context, name: str) -> np.ndarray:
+        """The value of parameter `name` in this controller's `context`."""
+        return context.get_numeric_parameter(self.parameters[name]).get_value()
 
     @staticmethod
     def control_time(context) -> float:

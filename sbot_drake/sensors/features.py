@@ -12,11 +12,16 @@ Which objects count:
 - blue objects anywhere in view.
 
 Rules, with d_r and alpha the distance (m) and bearing (rad, + left) of the nearest red
-object in the field, and d_b the distance of the nearest blue one:
+object in the field, d_b the distance of a blue object and beta the angle between the
+blue object's bearing and the red one's:
 
 1. (Fig. 16 and the cases listed before it) (N1, N2) = (0, 0) when
    (a) no red or blue object is seen, (b) only blue objects are seen, or
-   (c) a blue object is closer than the nearest red one (d_b < d_r).
+   (c) a blue object is closer than the nearest red one (d_b < d_r) AND it matters: it is
+       either near (d_b < D, a collision risk anywhere around) or roughly in the red
+       object's direction (|beta| <= `FEATURE_BLUE_ANGLE`, 45 deg, [choice]). Fig. 16's
+       table uses d_b, d_r, beta and D; this is the simplest rule that uses all four. A
+       blue s-bot nearer than the prey but far to the side and beyond D does not hide it.
 2. (Fig. 17) otherwise, a red object is the nearest coloured object:
    alpha_ahead = `FEATURE_AHEAD_FAR` (10 deg) when d_r >= D and `FEATURE_AHEAD_NEAR`
    (30 deg) when d_r < D, D = `FEATURE_COLLISION_DISTANCE` (0.25 m) [choice];
@@ -25,7 +30,6 @@ object in the field, and d_b the distance of the nearest blue one:
    (0, 1) if alpha < -alpha_ahead (red to the right).
    The wider "ahead" cone near the ring reflects the gripper's large acceptance area
    (Sec. 3): close to the target a coarse alignment suffices to grasp.
-The paper's beta (angle between the red and the blue object) plays no part in these rules.
 """
 from __future__ import annotations
 
@@ -34,12 +38,14 @@ from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
 from sbot_drake.params import (
     FEATURE_AHEAD_FAR,
+    FEATURE_BLUE_ANGLE,
     FEATURE_AHEAD_NEAR,
     FEATURE_COLLISION_DISTANCE,
     FEATURE_RED_FIELD,
 )
 from sbot_drake.scene import Colour
 from sbot_drake.sensors.camera import Detection
+from sbot_drake.sensors.geometry import wrap_angle
 
 
 def extract_features(detections: list[Detection]) -> tuple[int, int]:
@@ -48,12 +54,19 @@ def extract_features(detections: list[Detection]) -> tuple[int, int]:
     if not reds:
         return 0, 0
     red = min(reds, key=lambda d: d.range)
-    if any(d.colour == Colour.BLUE and d.range < red.range for d in detections):
+    if any(d.colour == Colour.BLUE and d.range < red.range and blue_matters(d, red) for d in detections):
         return 0, 0
     ahead = FEATURE_AHEAD_NEAR if red.range < FEATURE_COLLISION_DISTANCE else FEATURE_AHEAD_FAR
     if abs(red.bearing) <= ahead:
         return 1, 1
     return (1, 0) if red.bearing > 0 else (0, 1)
+
+
+def blue_matters(blue: Detection, red: Detection) -> bool:
+    """Rule 1(c)'s test of a blue object nearer than the red one: near (d_b < D) or within
+    FEATURE_BLUE_ANGLE of the red object's direction (|beta|)."""
+    beta = wrap_angle(blue.bearing - red.bearing)
+    return blue.range < FEATURE_COLLISION_DISTANCE or abs(beta) <= FEATURE_BLUE_ANGLE
 
 
 class FeatureExtraction(LeafSystem):

@@ -1,4 +1,4 @@
-"""Motor torque readings (Sec. 4.2.2): what the treels and the turret motor are exerting.
+"""Motor readings (Sec. 4.2.2): what the treels and the turret motor exert, and the turret's angle.
 
 The transport module detects stagnation when these exceed a threshold. Read from the plant's
 net actuation of the robot's PD actuators (ordered turret, then drive, as world.py adds them).
@@ -9,6 +9,11 @@ Output "torques": [left treel force (N), right treel force (N), turret torque (N
 - 3d: each wheel's torque divided by the wheel radius.
 Noise: uniform within NOISE_FRACTION of each reading's saturation: DRIVE_FORCE_LIMIT / 2 per
 treel (each treel's share of the drive's force limit), TURRET_TORQUE_LIMIT for the turret.
+
+Output "turret_angle": the turret motor's encoder, the turret's yaw relative to the chassis
+(rad, wrapped to (-pi, pi], + counter-clockwise), which the transport module needs to turn
+camera bearings (turret frame) into chassis bearings. Noise-free [choice]: an encoder is
+far more precise than 5% of a half turn.
 """
 from __future__ import annotations
 
@@ -17,6 +22,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from sbot_drake import params
+from sbot_drake.sensors.geometry import wrap_angle
 
 SATURATION = np.array([params.DRIVE_FORCE_LIMIT / 2, params.DRIVE_FORCE_LIMIT / 2, params.TURRET_TORQUE_LIMIT])
 
@@ -31,6 +37,12 @@ class TorqueSensor(LeafSystem):
         self._actuation = self.DeclareVectorInputPort("actuation", num_actuators)
         self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
         self.DeclareVectorOutputPort("torques", 3, self._Calc)
+        self.DeclareVectorOutputPort("turret_angle", 1, self._CalcTurretAngle)
+
+    def _CalcTurretAngle(self, context, output):
+        scene = self._scene.Eval(context)
+        i = self.robot_index
+        output.SetFromVector([wrap_angle(scene.turret_yaw[i] - scene.chassis_yaw[i])])
 
     def _Calc(self, context, output):
         u = self._actuation.Eval(context)

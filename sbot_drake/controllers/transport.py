@@ -1,0 +1,128 @@
+"""The transport module (Tuci et al. 2006, Sec. 4.2.2, Algorithm II), and the collective
+start rule Sec. 4.4 proposes.
+
+Pure logic, no Drake: `transport_step` is one control step of a connected s-bot.
+
+Algorithm II, as implemented (line numbers of the paper's listing):
+  1  wait until no blue objects are perceived (any blue ring the camera sees)
+  2  repeat
+  3    alpha <- target direction: the bearing of the light beacon in the camera (turret
+       frame); when the beacon is not seen, the last bearing is kept
+  4    if (stagnation): a treel's force or the turret's torque above its threshold
+       (STAGNATION_TREEL_FORCE, STAGNATION_TURRET_TORQUE) for STAGNATION_STEPS steps
+  6      execute recovery move: back off at RECOVERY_WHEEL_SPEED for RECOVERY_STEPS steps
+  7    else if (risk of stagnation): the chassis is more than HARD_ALIGNMENT_ANGLE off the
+       target direction
+  9      hard alignment (alpha): turn on the spot towards it
+ 11    else soft alignment (alpha) and forward motion: the outer treel at full speed, the
+       inner one slowed in proportion to the mismatch
+ 15  until timeout reached (LIFESPAN)
+Throughout, the turret motor is told to put the chassis on the target direction (turret
+angle -alpha relative to the chassis): with the turret held by the gripper, this turns the
+chassis under it ("by adjusting the orientation of the chassis with respect to the s-bot's
+heading", Sec. 4.2.2), and the treels' alignment moves support it.
+
+Start rules (line 1):
+- "paper": wait while any blue object is seen. One unconnected s-bot in view blocks the
+  transport for good (the weakness of Sec. 4.4).
+- "collective" (our design of the collective decision Sec. 4.4 proposes: "start a
+  collective action ... anytime a swarm-bot is capable of overcoming the difficulties
+  regardless of the number of s-bots connected"): waiting s-bots also try a pull together
+  every PROBE_PERIOD s of trial time (the shared clock synchronises them) for
+  PROBE_DURATION s. The treels tell each s-bot whether the pull works: if none of its
+  motors stalls during the probe the structure moves the prey, and it keeps transporting
+  (no longer waiting for blue ones); if a motor stalls (stagnation), it stops and waits for
+  the next probe. Without blue objects in view it behaves exactly as the paper's rule.
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from sbot_drake import params
+from sbot_drake.controllers.assembly import Action, Mode, ModuleState, Percepts
+from sbot_drake.scene import Colour
+from sbot_drake.sensors.geometry import wrap_angle
+
+START_RULES = ("paper", "collective")
+
+
+def sees_blue(p: Percepts) -> bool:
+    """Algorithm II line 1: is any blue object (an unconnected s-bot) perceived?"""
+    return any(d.colour == Colour.BLUE for d in p.detections)
+
+
+def target_direction(p: Percepts, last: float) -> float:
+    """Algorithm II line 3: bearing (rad, turret frame) of the nearest light beacon the
+    camera sees, or `last` when none is seen."""
+    lights = [d for d in p.detections if d.colour == Colour.LIGHT]
+    return min(lights, key=lambda d: d.range).bearing if lights else last
+
+
+def stalled(p: Percepts) -> bool:
+    """One step's stagnation reading: a treel force or the turret torque over threshold."""
+    left, right, turret = np.abs(np.asarray(p.torques, dtype=float))
+    return max(left, right) > params.STAGNATION_TREEL_FORCE or turret > params.STAGNATION_TURRET_TORQUE
+
+
+def _probe_starts(t: float) -> bool:
+    """Collective rule: is the control instant t (s) the start of a probe window?"""
+    step = int(round(t / params.CONTROL_PERIOD))
+    period = int(round(params.PROBE_PERIOD / params.CONTROL_PERIOD))
+    return step > 0 and step % period == 0
+
+
+def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tuple[Action, ModuleState]:
+    """One control step of Algorithm II for a connected s-bot (mode WAITING or TRANSPORT)."""
+    if p.t >= params.LIFESPAN:  # line 15: until timeout reached
+        return Action(turret_angle=s.turret_command, gripper_close=True, led=Colour.RED, lines=("II.15",)), replace(s, mode=Mode.EXPIRED)
+    if s.mode == Mode.WAITING:  # line 1: wait until no blue objects are perceived
+        if not sees_blue(p):
+            s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
+        elif start_rule == "collective":
+            if s.probe_until < 0 and _probe_starts(p.t):
+                s = replace(s, probe_until=p.t + params.PROBE_DURATION, stagnant_steps=0, recovery_steps=0)
+            if s.probe_until >= 0:
+                if p.t >= s.probe_until:  # the probe pulled without stalling: commit
+                    s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
+                else:
+                    action, state = _transport_move(p, s)
+                    if state.recovery_steps > 0:  # stagnation: the structure cannot move the prey
+                        return (Action(turret_angle=state.turret_command, gripper_close=True, led=Colour.RED,
+                                       lines=("II.1", "4.4-probe-stalled")),
+                                replace(state, probe_until=-1.0, recovery_steps=0, stagnant_steps=0))
+                    return replace(action, lines=("II.1", "4.4-probe") + action.lines), state
+            if s.mode == Mode.WAITING:
+                return _stand_still(s, ("II.1", "4.4-wait"))
+        else:
+            return _stand_still(s, ("II.1",))
+    return _transport_move(p, s)
+
+
+def _stand_still(s: ModuleState, lines: tuple[str, ...]) -> tuple[Action, ModuleState]:
+    return Action(turret_angle=s.turret_command, gripper_close=True, led=Colour.RED, lines=lines), replace(s, stagnant_steps=0)
+
+
+def _transport_move(p: Percepts, s: ModuleState) -> tuple[Action, ModuleState]:
+    """Lines 3-13 of Algorithm II (the body of the repeat loop)."""
+    alpha = target_direction(p, s.alpha)  # line 3
+    turret = s.turret_command + wrap_angle(-alpha - s.turret_command)  # chassis onto alpha
+    mismatch = float(wrap_angle(alpha + p.turret_angle))  # target bearing in the chassis frame
+    stagnant = s.stagnant_steps + 1 if stalled(p) else 0
+    s = replace(s, alpha=alpha, turret_command=turret, stagnant_steps=stagnant)
+    red = dict(turret_angle=turret, gripper_close=True, led=Colour.RED)
+    v = params.WHEEL_SPEED_LIMIT
+    if s.recovery_steps > 0:  # line 6, continued
+        back = params.RECOVERY_WHEEL_SPEED
+        return Action(back, back, **red, lines=("II.3", "II.6")), replace(s, recovery_steps=s.recovery_steps - 1, stagnant_steps=0)
+    if stagnant >= params.STAGNATION_STEPS:  # line 4: if (stagnation) -> line 6: recovery move
+        back = params.RECOVERY_WHEEL_SPEED
+        return Action(back, back, **red, lines=("II.3", "II.4", "II.6")), replace(s, recovery_steps=params.RECOVERY_STEPS - 1, stagnant_steps=0)
+    if abs(mismatch) > params.HARD_ALIGNMENT_ANGLE:  # line 7: risk of stagnation
+        spin = float(np.clip(params.HARD_ALIGNMENT_GAIN * mismatch, -v, v))  # line 9: turn on the spot
+        return Action(-spin, spin, **red, lines=("II.3", "II.4", "II.7", "II.9")), s
+    # line 11: soft alignment and forward motion: outer treel at full speed
+    inner = v * (1.0 - abs(mismatch) / params.HARD_ALIGNMENT_ANGLE)
+    left, right = (inner, v) if mismatch > 0 else (v, inner)
+    return Action(left, right, **red, lines=("II.3", "II.4", "II.7", "II.11")), s

@@ -1,0 +1,58 @@
+"""Experiment 1's arena and trial scenario (Sec. 4.1, Fig. 5c, Fig. 6a).
+
+The prey (2310 g, red ring) stands at the origin; the light beacon is 2.25 m away along +x;
+the target zone is the circle of radius 1 m around the beacon, which the prey enters after
+1.25 m of straight travel (arenas.transport_arena). Six s-bots start at 6 of the 16 points
+of `start_points()`, drawn without replacement, each facing one of 4 directions
+(`params.START_YAWS_DEG`), all drawn from the trial seed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from sbot_drake import params
+from sbot_drake.scenario import ControllerSpec, PointSpec, PreySpec, RandomRobots, Scenario, validate
+
+
+def start_points() -> np.ndarray:
+    """(16, 2) start points (m): a circle of radius START_RADIUS around the prey, every
+    22.5 deg starting on the +x axis (our choice for Fig. 6a)."""
+    angles = 2 * math.pi * np.arange(params.START_POINT_COUNT) / params.START_POINT_COUNT
+    return params.START_RADIUS * np.column_stack([np.cos(angles), np.sin(angles)])
+
+
+def transport_scenario(
+    start_rule: str = "paper",
+    disabled: tuple[int, ...] = (),
+    weights=(),
+    profile: str = "planar",
+    duration: float = params.LIFESPAN,
+    noise: bool = True,
+    robots: int = params.TRANSPORT_ROBOTS,
+) -> Scenario:
+    """The scenario of one Experiment 1 trial: the modular controller on every s-bot.
+
+    start_rule: "paper" or "collective" (controllers/transport.py); disabled: indices of
+    s-bots that never move (Sec. 4.4 variant); weights: 15 perceptron weights (default:
+    the shipped evolved ones); duration (s): 300 in the paper.
+    """
+    controller = ControllerSpec(kind="modular", weights=[float(w) for w in weights], start_rule=start_rule)
+    group = RandomRobots(
+        count=robots,
+        points=[PointSpec(float(x), float(y)) for x, y in start_points()],
+        yaws_deg=list(params.START_YAWS_DEG),
+        controller=controller,
+    )
+    scenario = Scenario(
+        profile=profile, duration=duration, noise=noise, arena="transport", prey=PreySpec(0.0, 0.0),
+        random_robots=[group], disabled_robots=list(disabled),
+    )
+    validate(scenario, "experiment 1")
+    return scenario
+
+
+def prey_in_target_zone(prey_xy) -> bool:
+    """Has the prey's centre entered the target zone (Sec. 4.1)?"""
+    return math.hypot(prey_xy[0] - params.BEACON_DISTANCE, prey_xy[1]) <= params.TARGET_ZONE_RADIUS
