@@ -122,7 +122,7 @@ FEATURE_COLLISION_DISTANCE = 0.25  # m [choice] App. A.1's D, the distance under
 #   is a high risk of collision: about two body diameters between centres
 FEATURE_BLUE_ANGLE = math.radians(45)  # [choice] App. A.1 / Fig. 16: a blue object nearer than
 #   the red one hides it (N1, N2) = (0, 0) when within this angle beta of the red one's
-#   direction, or nearer than D
+#   direction, or nearer than D inside the +-45 deg field ahead
 FEATURE_AHEAD_FAR = math.radians(10)  # [choice] App. A.1 / Fig. 17: a red object farther than
 #   D counts as straight ahead, (N1, N2) = (1, 1), within this angle of the heading ...
 FEATURE_AHEAD_NEAR = math.radians(30)  # [choice] ... and within this one when nearer than D:

@@ -65,9 +65,11 @@ def test_wall_beside_the_line_of_sight_does_not_hide():
     assert [d.index for d in detect(scene, 0)] == [1]
 
 
-def test_robot_occludes_a_light():
-    scene = make_scene([[0, 0], [0.5, 0]], lights=(Light(np.array([3.0, 0.0]), 1.0),))
-    assert detect(scene, 0) == []
+def test_bodies_do_not_hide_a_light():
+    # The beacon stands above the s-bots and the prey: seen over an unlit s-bot and the prey.
+    scene = make_scene([[0, 0], [0.5, 0]], lights=(Light(np.array([3.0, 0.0]), 1.0),), prey_xy=np.array([1.0, 0.0]),
+                       prey_radius=0.1)
+    assert detect(scene, 0)[-1] == Detection(pytest.approx(3.0), pytest.approx(0.0), Colour.LIGHT, -1)
 
 
 def test_light_is_seen_at_any_range():

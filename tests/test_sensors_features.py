@@ -28,7 +28,9 @@ def blue(range_, degrees):
         ([Detection(0.4, 0.0, Colour.GREEN, 1), Detection(3.0, 0.0, Colour.LIGHT, -1)], (0, 0)),  # (a)
         ([blue(0.4, 0), blue(0.6, 30)], (0, 0)),  # (b) only blue objects
         ([blue(0.3, 40), red(0.5, 0)], (0, 0)),  # (c) a blue one nearer, in the red's direction (beta <= 45)
-        ([blue(0.2, 120), red(0.5, 0)], (0, 0)),  # (c) a blue one nearer than D = 0.25 m, anywhere
+        ([blue(0.2, 44), red(0.5, -40)], (0, 0)),  # (c) beta 84 deg, but nearer than D = 0.25 m and ahead
+        ([blue(0.3, 44), red(0.5, -40)], (0, 1)),  # ... beyond D it does not matter: red to the right
+        ([blue(0.2, 120), red(0.5, 0)], (1, 1)),  # near but beside/behind: no collision risk ahead
         ([blue(0.3, 60), red(0.5, 0)], (1, 1)),  # nearer but aside (beta 60) and beyond D: ignored
         ([blue(0.3, 10), red(0.5, 40)], (0, 0)),  # beta 30 deg: hides the red
         ([red(0.5, 30)], (1, 0)),  # red to the left

@@ -88,7 +88,7 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
                     s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
                 else:
                     action, state = _transport_move(p, s)
-                    if state.recovery_steps > 0:  # stagnation: the structure cannot move the prey
+                    if "II.6" in action.lines:  # stagnation: the structure cannot move the prey
                         return (Action(turret_angle=state.turret_command, gripper_close=True, led=Colour.RED,
                                        lines=("II.1", "4.4-probe-stalled")),
                                 replace(state, probe_until=-1.0, recovery_steps=0, stagnant_steps=0))

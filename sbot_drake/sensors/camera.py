@@ -8,7 +8,10 @@ one `Detection` per visible body:
 - light beacons (`scene.lights`) at any range (a bright bulb is seen across the arena).
 
 Occlusion: nearer round bodies of ANY colour (an s-bot with its LEDs off still hides what
-is behind it) and walls hide farther ones. A ring is split into `CAMERA_OCCLUSION_RAYS`
+is behind it) and walls hide farther rings. A light beacon is hidden by walls only: the
+bulb stands higher (BEACON_HEIGHT 0.30 m) than the s-bots and the prey (0.10 and 0.12 m),
+so the camera sees it over them [choice] (Sec. 4.2.2: the transport module steers by the
+beacon while s-bots and the prey crowd around it). A ring is split into `CAMERA_OCCLUSION_RAYS`
 slices of equal width as seen from the camera and one ray is cast through the middle of
 each slice (perpendicular offsets (2k + 1)/n - 1 of the radius); the ring is visible if at
 least one ray reaches it before any other body or wall. A light is a point: one ray.
@@ -142,8 +145,9 @@ def detect_all(
         a.reshape(CAMERA_OCCLUSION_RAYS, num_sights) for a in (body_distance, body_index, wall_distance)
     )
     ring_ray_clear = (body_index == target) & (body_distance < wall_distance)
-    # A light on a wall's face is not hidden by that face (rounding must not decide it).
-    light_ray_clear = (body_distance > target_distance.T) & (wall_distance > target_distance.T - 1e-6)
+    # A light is hidden by walls only (it stands above the bodies); a light on a wall's face
+    # is not hidden by that face (rounding must not decide it).
+    light_ray_clear = wall_distance > target_distance.T - 1e-6
     seen = np.flatnonzero(np.where(is_light, light_ray_clear, ring_ray_clear).any(axis=0))
 
     row, target, robot = row[seen], target[seen], robots[row[seen]]

@@ -17,11 +17,13 @@ blue object's bearing and the red one's:
 
 1. (Fig. 16 and the cases listed before it) (N1, N2) = (0, 0) when
    (a) no red or blue object is seen, (b) only blue objects are seen, or
-   (c) a blue object is closer than the nearest red one (d_b < d_r) AND it matters: it is
-       either near (d_b < D, a collision risk anywhere around) or roughly in the red
-       object's direction (|beta| <= `FEATURE_BLUE_ANGLE`, 45 deg, [choice]). Fig. 16's
-       table uses d_b, d_r, beta and D; this is the simplest rule that uses all four. A
-       blue s-bot nearer than the prey but far to the side and beyond D does not hide it.
+   (c) a blue object is closer than the nearest red one (d_b < d_r) AND it matters: it
+       lies roughly in the red object's direction (|beta| <= `FEATURE_BLUE_ANGLE`, 45 deg,
+       [choice]), or it is near (d_b < D) and in the perceptual field ahead (|bearing| <=
+       45 deg), a collision risk. Fig. 16's table uses d_b, d_r, beta and D; this is the
+       simplest rule that uses all four. A blue s-bot beside or behind the robot, or far
+       to the side of the red object, does not hide it: s-bots crowding around the prey
+       can still grip it.
 2. (Fig. 17) otherwise, a red object is the nearest coloured object:
    alpha_ahead = `FEATURE_AHEAD_FAR` (10 deg) when d_r >= D and `FEATURE_AHEAD_NEAR`
    (30 deg) when d_r < D, D = `FEATURE_COLLISION_DISTANCE` (0.25 m) [choice];
@@ -63,10 +65,11 @@ def extract_features(detections: list[Detection]) -> tuple[int, int]:
 
 
 def blue_matters(blue: Detection, red: Detection) -> bool:
-    """Rule 1(c)'s test of a blue object nearer than the red one: near (d_b < D) or within
-    FEATURE_BLUE_ANGLE of the red object's direction (|beta|)."""
+    """Rule 1(c)'s test of a blue object nearer than the red one: within FEATURE_BLUE_ANGLE
+    of the red object's direction (|beta|), or near (d_b < D) and in the field ahead."""
     beta = wrap_angle(blue.bearing - red.bearing)
-    return blue.range < FEATURE_COLLISION_DISTANCE or abs(beta) <= FEATURE_BLUE_ANGLE
+    near_ahead = blue.range < FEATURE_COLLISION_DISTANCE and abs(blue.bearing) <= FEATURE_RED_FIELD
+    return near_ahead or abs(beta) <= FEATURE_BLUE_ANGLE
 
 
 class FeatureExtraction(LeafSystem):
