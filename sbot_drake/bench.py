@@ -38,6 +38,14 @@ measured in the same process after the full trial. `overhead_ratio` = wall_s /
 bare_plant_wall_s. `peak_rss_mb` is the process's ru_maxrss after the full trial, before
 the bare plant is built.
 
+Experiment 1 (suite `transport`, sbot_drake/experiment1):
+    e_transport_300s   one full 300 s transport trial (6 s-bots, modular controller with the
+                       shipped weights, `planar`, no early stop): realtime factor, target 40x
+    f_transport_30_w1  the 30-trial run of `sbot-drake transport` (trials stop when the prey
+    f_transport_30_w2  reaches the target zone) with 1 and 2 worker processes: wall time
+                       (target < 600 s with 2 workers) and speed-up (target >= 1.8x)
+`--quick`: 30 s trial; 4 trials of 30 s.
+
 Targets are reported beside the figures with PASS or MISS; nothing is asserted.
 """
 from __future__ import annotations
@@ -67,6 +75,11 @@ TARGET_RTF = {"a_fast_3": 600.0, "b_planar_6_prey": 40.0}
 TARGET_OVERHEAD = 1.3
 TARGET_SCALING_EXPONENT = 1.1  # wall ~ robots^k; 1.0 is linear, the margin absorbs timing noise
 TARGET_GROWTH_MB = 50.0
+TARGET_TRANSPORT_RTF = 40.0
+TARGET_TRANSPORT_30_S = 600.0  # with 2 workers
+TARGET_SPEEDUP = 1.8
+TRANSPORT_CASES = ("e_transport_300s", "f_transport_30_w1", "f_transport_30_w2")
+SUITES = ("all", "core", "transport")
 
 
 @dataclass(frozen=True)
@@ -259,10 +272,45 @@ def run_memory(quick: bool) -> dict:
     }
 
 
+def run_transport_trial(quick: bool) -> dict:
+    """One Experiment 1 trial of 300 s (quick: 30 s) on a built runner."""
+    from sbot_drake.experiment1.setup import transport_scenario
+    from sbot_drake.trial import TrialRunner
+
+    sim_s = 30.0 if quick else 300.0
+    started = time.perf_counter()
+    runner = TrialRunner(transport_scenario(duration=sim_s))
+    build_s = time.perf_counter() - started
+    record = runner.run(seed=SEED)
+    return {"case": "e_transport_300s", "robots": record.num_robots, "profile": "planar", "sim_s": sim_s,
+            "build_s": build_s, "wall_s": record.wall_s, "realtime_factor": sim_s / record.wall_s,
+            "status": record.status, "peak_rss_mb": _peak_rss_mb()}
+
+
+def run_transport_trials(workers: int, quick: bool) -> dict:
+    """The 30-trial run (quick: 4 trials of 30 s) with `workers` processes, spawn included."""
+    from sbot_drake.experiment1.runner import TransportConfig, run_trials
+
+    config = TransportConfig(trials=4 if quick else 30, seed=SEED, workers=workers, duration=30.0 if quick else 300.0)
+    started = time.perf_counter()
+    results = run_trials(config)
+    wall_s = time.perf_counter() - started
+    sim_s = sum(r.metrics.sim_s for r in results)
+    return {"case": f"f_transport_30_w{workers}", "workers": workers, "trials": config.trials,
+            "sim_s": sim_s, "wall_s": wall_s, "realtime_factor": sim_s / wall_s,
+            "successes": sum(r.metrics.success for r in results),
+            "status": "ok" if all(r.metrics.status == "ok" for r in results) else "diverged",
+            "peak_rss_mb": _peak_rss_mb()}
+
+
 def _run_in_process(name: str, quick: bool) -> dict:
     """Measure case `name` in this process."""
     if name == MEMORY_CASE:
         return run_memory(quick)
+    if name == "e_transport_300s":
+        return run_transport_trial(quick)
+    if name.startswith("f_transport_30_w"):
+        return run_transport_trials(int(name.rsplit("w", 1)[1]), quick)
     by_name = {case.name: case for case in CASES}
     if name not in by_name:
         raise SystemExit(f"unknown case {name!r}; choose one of {', '.join(list(by_name) + [MEMORY_CASE])}")
@@ -295,9 +343,31 @@ def scaling_exponent(rows: list[dict]) -> float:
     return sum((x - mean_x) * (y - mean_y) for x, y in points) / sum((x - mean_x) ** 2 for x, _ in points)
 
 
+def transport_report(rows: list[dict]) -> list[str]:
+    """Lines for the Experiment 1 cases present in `rows`."""
+    by = {r["case"]: r for r in rows}
+    lines = []
+    if "e_transport_300s" in by:
+        r = by["e_transport_300s"]
+        lines.append(f"e_transport_300s: one {r['sim_s']:g} s transport trial (6 s-bots + prey, planar) in {r['wall_s']:.1f} s: "
+                     f"{r['realtime_factor']:.1f}x real time (target >= {TARGET_TRANSPORT_RTF:g}x: "
+                     f"{_verdict(r['realtime_factor'] >= TARGET_TRANSPORT_RTF)}), {r['status']}")
+    for w in (1, 2):
+        r = by.get(f"f_transport_30_w{w}")
+        if r:
+            target = (f" (target < {TARGET_TRANSPORT_30_S:g} s: {_verdict(r['wall_s'] < TARGET_TRANSPORT_30_S)})"
+                      if w == 2 else "")
+            lines.append(f"f_transport_30_w{w}: {r['trials']} trials ({r['sim_s']:.0f} s simulated, {r['successes']} "
+                         f"successes) with {w} worker(s) in {r['wall_s']:.1f} s{target}")
+    if "f_transport_30_w1" in by and "f_transport_30_w2" in by:
+        speedup = by["f_transport_30_w1"]["wall_s"] / by["f_transport_30_w2"]["wall_s"]
+        lines.append(f"speed-up with 2 workers: {speedup:.2f}x (target >= {TARGET_SPEEDUP:g}x: {_verdict(speedup >= TARGET_SPEEDUP)})")
+    return lines
+
+
 def report(rows: list[dict], quick: bool) -> str:
     """The printed table: one line per case with its targets and verdicts."""
-    cases = [r for r in rows if r["case"] != MEMORY_CASE]
+    cases = [r for r in rows if r["case"] != MEMORY_CASE and r["case"] not in TRANSPORT_CASES]
     header = (f"{'case':<16} {'robots':>6} {'profile':<7} {'sim_s':>6} {'build_s':>7} {'wall_s':>8} {'RTF':>8} "
               f"{'target':>11} {'bare_s':>7} {'bare RTF':>8} {'overhead':>8} {'target':>11} {'ms/robot/s':>10} "
               f"{'peak MB':>7} {'status':<8}")
@@ -329,7 +399,7 @@ def report(rows: list[dict], quick: bool) -> str:
                 f"{r['rss_after_last_trial_mb']:.1f} MB; growth {r['growth_mb']:.1f} MB "
                 f"(target < {TARGET_GROWTH_MB:g} MB: {_verdict(r['growth_mb'] < TARGET_GROWTH_MB)})"
             )
-    return "\n".join(lines)
+    return "\n".join(lines + transport_report(rows))
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -337,12 +407,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="sim times / 20 and 50 memory trials (< 1 min)")
     parser.add_argument("--json", metavar="FILE", help="also write the results as a JSON list")
     parser.add_argument("--case", metavar="NAME", help="measure one case in this process and print its JSON row")
+    parser.add_argument("--suite", choices=SUITES, default="all",
+                        help="core: the simulator cases a-d and memory; transport: Experiment 1 (e, f); all (default)")
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(_run_in_process(args.case, args.quick)))
         return 0
     rows = []
-    for name in [case.name for case in CASES] + [MEMORY_CASE]:
+    names = []
+    if args.suite in ("all", "core"):
+        names += [case.name for case in CASES] + [MEMORY_CASE]
+    if args.suite in ("all", "transport"):
+        names += list(TRANSPORT_CASES)
+    for name in names:
         print(f"bench: {name}", file=sys.stderr, flush=True)
         rows.append(_run_in_fresh_process(name, args.quick))
     print(report(rows, args.quick))

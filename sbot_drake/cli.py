@@ -3,7 +3,7 @@
     sbot-drake simulate SCENARIO.yaml [--duration S] [--seed N] [--out DIR] [--html FILE]
                                       [--record traction,torques,...] [--no-noise]
     sbot-drake diagram [SCENARIO] [--out DIR]
-    sbot-drake bench [--quick] [--json FILE]
+    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport]
     sbot-drake models [--out DIR]
     sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
 
@@ -110,7 +110,7 @@ def _diagram(args) -> int:
 def _bench(args) -> int:
     from sbot_drake import bench  # lazily: the other commands work even if bench does not
 
-    argv = (["--quick"] if args.quick else []) + (["--json", args.json] if args.json else [])
+    argv = (["--quick"] if args.quick else []) + (["--json", args.json] if args.json else []) + ["--suite", args.suite]
     return bench.main(argv)
 
 
@@ -153,6 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Speed, overhead over the bare plant and memory of realistic trials.")
     bench.add_argument("--quick", action="store_true", help="short version (under a minute)")
     bench.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    bench.add_argument("--suite", choices=("all", "core", "transport"), default="all",
+                       help="core: simulator cases and memory; transport: Experiment 1 trials; all (default)")
     bench.set_defaults(handler=_bench)
 
     models = commands.add_parser("models", help="rewrite models/sdf/ from sbot_drake/params.py",

@@ -27,7 +27,7 @@ def test_scenes_are_valid_and_do_not_overlap():
 
 def test_quick_benchmark_writes_every_case(tmp_path, capsys):
     out = tmp_path / "bench.json"
-    assert bench.main(["--quick", "--json", str(out)]) == 0
+    assert bench.main(["--quick", "--json", str(out), "--suite", "core"]) == 0
     rows = {row["case"]: row for row in json.loads(out.read_text())}
     assert set(rows) == {case.name for case in bench.CASES} | {bench.MEMORY_CASE}
     for case in bench.CASES:
@@ -43,3 +43,15 @@ def test_quick_benchmark_writes_every_case(tmp_path, capsys):
     assert _positive_finite(memory["peak_rss_mb"])
     printed = capsys.readouterr().out
     assert all(case.name in printed for case in bench.CASES) and "growth" in printed
+
+
+def test_quick_transport_suite_reports_trial_and_workers(tmp_path, capsys, monkeypatch):
+    # Experiment 1 cases: one trial and the multi-trial run with 1 and 2 workers.
+    out = tmp_path / "bench.json"
+    assert bench.main(["--quick", "--json", str(out), "--suite", "transport"]) == 0
+    rows = {row["case"]: row for row in json.loads(out.read_text())}
+    assert set(rows) == set(bench.TRANSPORT_CASES)
+    assert all(_positive_finite(r["wall_s"]) and r["status"] == "ok" for r in rows.values())
+    assert rows["f_transport_30_w1"]["sim_s"] == rows["f_transport_30_w2"]["sim_s"]  # the same trials
+    printed = capsys.readouterr().out
+    assert "speed-up with 2 workers" in printed and "e_transport_300s" in printed

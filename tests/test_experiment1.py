@@ -51,7 +51,7 @@ def _stop_in_zone(runner, k):
 def test_start_points_match_fig_6a_choice():
     points = start_points()
     assert points.shape == (16, 2)
-    assert np.allclose(np.linalg.norm(points, axis=1), params.START_RADIUS)
+    assert np.allclose(np.linalg.norm(points, axis=1), params.START_RADIUS, atol=1e-4)
     gaps = np.linalg.norm(points - np.roll(points, 1, axis=0), axis=1) - 2 * params.SBOT_RADIUS
     assert gaps.min() > 0.05  # neighbours do not touch
 
@@ -153,3 +153,16 @@ def test_weights_parameter_changes_behaviour_without_rebuilding():
         runner.set_controller_parameter("weights", np.zeros(3))
     with pytest.raises(ValueError, match="no controller"):
         runner.set_controller_parameter("gains", np.zeros(15))
+
+
+def test_committed_transport_scenario_file_is_the_experiment():
+    from pathlib import Path
+
+    from sbot_drake.scenario import load_scenario
+
+    path = Path(__file__).resolve().parent.parent / "experiments" / "scenarios" / "transport.yaml"
+    committed = load_scenario(path)
+    built = transport_scenario()
+    assert committed.random_robots == built.random_robots
+    assert (committed.arena, committed.prey, committed.profile, committed.duration) == (
+        built.arena, built.prey, built.profile, built.duration)

@@ -67,8 +67,10 @@ def test_two_workers_equal_one_and_reuse_processes():
     pids = {r["pid"] for r in parallel + again + after_error}
     assert 1 <= len(pids) <= 2 and os.getpid() not in pids  # ran in the children
     assert all(r["builds"] == 1 for r in parallel + again + after_error)
-    assert sum(max(r["calls"] for r in parallel + again + after_error if r["pid"] == pid)
-               for pid in pids) == 12 + 12 + 4 + 4  # 4 successful tasks of the failing map
+    # Each process counts its calls; the failing map's results (up to 6 calls) are not
+    # returned, so a process's last count seen may miss some of them: 28 <= sum <= 34.
+    calls = sum(max(r["calls"] for r in parallel + again + after_error if r["pid"] == pid) for pid in pids)
+    assert 12 + 12 + 4 <= calls <= 12 + 12 + 6 + 4
     assert "ValueError: boom in task with seed 1003" in str(info.value)
     assert "Traceback" in info.value.remote_traceback
 

@@ -65,22 +65,33 @@ class ModularController(Controller):
         """The modules' memory in this controller's `context`."""
         return ModuleState.from_vector(context.get_discrete_state(self._module_state).value())
 
-    def percepts(self, context) -> Percepts:
-        gripper = self.read(context, "gripper")
-        return Percepts(
-            t=self.control_time(context),
-            features=tuple(int(round(x)) for x in self.read(context, "features")),
-            proximity=self.read(context, "proximity"),
-            gripper_status=GripperStatus(int(gripper[0])),
-            barrier=bool(gripper[2] > 0.5),
-            detections=tuple(self.read(context, "detections")),
-            torques=self.read(context, "torques"),
-            turret_angle=float(self.read(context, "turret_angle")[0]),
-        )
+    def percepts(self, context, mode: Mode) -> Percepts:
+        """What the module in charge reads (the others' inputs are left at their defaults,
+        so unused sensors are not evaluated): Algorithm I the features, proximity and
+        gripper; Algorithm II the camera, motor torques and turret encoder."""
+        t = self.control_time(context)
+        if mode == Mode.ASSEMBLY:
+            gripper = self.read(context, "gripper")
+            return Percepts(
+                t=t,
+                features=tuple(int(round(x)) for x in self.read(context, "features")),
+                proximity=self.read(context, "proximity"),
+                gripper_status=GripperStatus(int(gripper[0])),
+                barrier=bool(gripper[2] > 0.5),
+            )
+        if mode in (Mode.WAITING, Mode.TRANSPORT):
+            return Percepts(
+                t=t,
+                detections=tuple(self.read(context, "detections")),
+                torques=self.read(context, "torques"),
+                turret_angle=float(self.read(context, "turret_angle")[0]),
+            )
+        return Percepts(t=t)
 
     def compute(self, context, state) -> np.ndarray:
         current = self.module_state(context)
-        action, new = modular_step(self.parameter(context, "weights"), self.percepts(context), current, self.start_rule)
+        percepts = self.percepts(context, current.mode)
+        action, new = modular_step(self.parameter(context, "weights"), percepts, current, self.start_rule)
         state.get_mutable_discrete_state(self._module_state).SetFromVector(new.to_vector())
         return make_commands(left=action.left, right=action.right, turret_angle=action.turret_angle,
                              gripper_close=action.gripper_close, led=action.led)

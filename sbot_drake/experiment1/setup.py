@@ -17,10 +17,12 @@ from sbot_drake.scenario import ControllerSpec, PointSpec, PreySpec, RandomRobot
 
 
 def start_points() -> np.ndarray:
-    """(16, 2) start points (m): a circle of radius START_RADIUS around the prey, every
-    22.5 deg starting on the +x axis (our choice for Fig. 6a)."""
+    """(16, 2) start points (m, rounded to 0.1 mm as in experiments/scenarios/transport.yaml):
+    a circle of radius START_RADIUS around the prey, every 22.5 deg from the +x axis (our
+    choice for Fig. 6a)."""
     angles = 2 * math.pi * np.arange(params.START_POINT_COUNT) / params.START_POINT_COUNT
-    return params.START_RADIUS * np.column_stack([np.cos(angles), np.sin(angles)])
+    points = np.round(params.START_RADIUS * np.column_stack([np.cos(angles), np.sin(angles)]), 4)
+    return points + 0.0  # no negative zeros
 
 
 def transport_scenario(
