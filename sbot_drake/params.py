@@ -154,9 +154,9 @@ LIFESPAN = 300.0  # s [paper] Algorithm I line 19 and Algorithm II line 15: an s
 #   if it has not connected (assembly) or brought the prey home (transport) by then
 PERCEPTRON_WEIGHT_RANGE = 10.0  # [choice] evolved weights and biases lie in [-10, 10]: wide
 #   enough to saturate the logistic outputs from binary inputs
-STAGNATION_TREEL_FORCE = 0.95 * DRIVE_FORCE_LIMIT / 2  # N [choice] Algorithm II line 4: a
-#   treel pushing with 95% of its share of the drive's force limit is stalled; one s-bot of
-#   a structure that moves the prey (4 or more pulling) stays below it (4: 1.70 N per treel)
+STAGNATION_TRACTION_FORCE = 0.95 * DRIVE_FORCE_LIMIT  # N [choice] Algorithm II line 4: an
+#   s-bot whose treels push with 95% of the drive's force limit (3.69 N) is stalled; one of
+#   a structure that moves the prey (4 or more pulling) stays below it (4 in line: 3.39 N)
 STAGNATION_TURRET_TORQUE = 0.95 * TURRET_TORQUE_LIMIT  # N m [choice] likewise for the turret
 STAGNATION_STEPS = 5  # [choice] control steps (0.5 s) the readings must stay above threshold:
 #   longer than the start-up transient of a pull (the prey is under way within ~0.1 s)

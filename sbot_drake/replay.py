@@ -14,7 +14,8 @@ tree, so they move with the turret exactly:
         a yellow bar, above the bodies, from the turret's centre to the centre of the body
         its gripper holds, shown while the gripper status is CONNECTED
 
-Temperature zones are tinted floor patches (/drake/temperature_zones/zone{k}), and a legend
+Temperature zones are tinted floor patches (/drake/temperature_zones/zone{k}), the transport
+arena's target zone a pale yellow disc (/drake/temperature_zones/target), and a legend
 with the trial's seed, status and gripper events is written into the page.
 """
 from __future__ import annotations
@@ -46,6 +47,7 @@ CONNECTION_HEIGHT = max(params.SBOT_HEIGHT, params.PREY_HEIGHT) + 0.01  # m, abo
 CONNECTION_WIDTH = 0.012  # m
 SPEAKER_HEIGHT = params.SBOT_HEIGHT + 0.095  # m: just above the camera mast's top
 ZONES_ROOT = "/drake/temperature_zones"
+TARGET_RGBA = Rgba(1.0, 0.93, 0.55, 1.0)  # the transport arena's target zone
 ZONE_RGBA = {0: Rgba(0.72, 0.82, 1.0, 1.0), 1: Rgba(1.0, 0.84, 0.68, 1.0)}  # low, high: opaque tints
 
 
@@ -122,8 +124,14 @@ class _Annotations:
 
 
 def _add_zones(meshcat: Meshcat, scenario: Scenario) -> None:
-    """Temperature zones as tinted floor patches: blue low (0), orange high (1)."""
-    for k, zone in enumerate(scenario.arena_model().zones):
+    """Temperature zones as tinted floor patches: blue low (0), orange high (1); the
+    transport arena's target zone as a yellow disc around the beacon."""
+    arena = scenario.arena_model()
+    if "target_xy" in arena.extra:
+        x, y = arena.extra["target_xy"]
+        meshcat.SetObject(f"{ZONES_ROOT}/target", Cylinder(arena.extra["target_radius"], 0.002), TARGET_RGBA)
+        meshcat.SetTransform(f"{ZONES_ROOT}/target", RigidTransform([x, y, 0.001]))
+    for k, zone in enumerate(arena.zones):
         path = f"{ZONES_ROOT}/zone{k}"
         size = (zone.x_max - zone.x_min, zone.y_max - zone.y_min, 0.002)
         meshcat.SetObject(path, Box(*size), ZONE_RGBA[zone.temperature])
@@ -155,7 +163,7 @@ def _legend(scenario: Scenario, record: TrialRecord, title: str) -> str:
         f"{record.times[-1]:.1f} s simulated, {html.escape(status)}<br/>"
         "LED ring: red / green / blue (grey: off); purple ball: loudspeaker on; "
         "yellow bar: gripper connected to the body it points at; tinted floor: low (blue) or high (orange) "
-        "temperature zone"
+        "temperature zone; pale yellow disc: target zone"
         f"<ul style='margin:4px 0;padding-left:16px'>{events}</ul></div>"
     )
 

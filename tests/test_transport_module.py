@@ -37,7 +37,7 @@ def red(bearing: float = 0.5, rng: float = 0.3, index: int = 6) -> Detection:
     return Detection(rng, bearing, Colour.RED, index)
 
 
-TREEL_STALL = (1.2 * params.STAGNATION_TREEL_FORCE, 0.0, 0.0)
+TREEL_STALL = (0.6 * params.STAGNATION_TRACTION_FORCE, 0.6 * params.STAGNATION_TRACTION_FORCE, 0.0)
 TURRET_STALL = (0.0, 0.0, 1.2 * params.STAGNATION_TURRET_TORQUE)
 FREE = (0.0, 0.0, 0.0)
 
@@ -80,14 +80,15 @@ def test_sees_blue():
 
 def test_stalled_thresholds():
     assert not stalled(percepts(torques=FREE))
-    f, tau = params.STAGNATION_TREEL_FORCE, params.STAGNATION_TURRET_TORQUE
+    f, tau = params.STAGNATION_TRACTION_FORCE, params.STAGNATION_TURRET_TORQUE
+    assert stalled(percepts(torques=(0.51 * f, 0.51 * f, 0)))  # the traction force is the sum
     assert stalled(percepts(torques=(1.01 * f, 0, 0)))
     assert stalled(percepts(torques=(0, 1.01 * f, 0)))
-    assert stalled(percepts(torques=(-1.01 * f, 0, 0)))  # pushing backwards counts too
+    assert stalled(percepts(torques=(-0.6 * f, -0.6 * f, 0)))  # pushing backwards counts too
     assert stalled(percepts(torques=(0, 0, 1.01 * tau)))
     assert stalled(percepts(torques=(0, 0, -1.01 * tau)))
-    assert not stalled(percepts(torques=(f, f, tau)))  # at the threshold: not above it
-    assert not stalled(percepts(torques=(0.99 * f, -0.99 * f, 0.99 * tau)))
+    assert not stalled(percepts(torques=(0.5 * f, 0.5 * f, tau)))  # at the threshold: not above it
+    assert not stalled(percepts(torques=(0.99 * f, -0.99 * f, 0.99 * tau)))  # turning on the spot: not stalled
 
 
 # --- line 1, paper rule ---------------------------------------------------------------------
@@ -175,7 +176,7 @@ def test_turret_command_stays_on_its_turn():
 
 # --- lines 4 and 6: stagnation and recovery ----------------------------------------------------
 
-@pytest.mark.parametrize("torques", [TREEL_STALL, TURRET_STALL, (0.0, -1.2 * params.STAGNATION_TREEL_FORCE, 0.0)])
+@pytest.mark.parametrize("torques", [TREEL_STALL, TURRET_STALL, (0.0, -1.2 * params.STAGNATION_TRACTION_FORCE, 0.0)])
 def test_lines_4_6_stagnation_triggers_recovery(torques):
     n, r = params.STAGNATION_STEPS, params.RECOVERY_STEPS
     state = connected()
@@ -475,3 +476,13 @@ def test_modular_passes_start_rule(rule):
     state = connected(Mode.WAITING)
     action, _ = modular_step(np.zeros(NUM_WEIGHTS), percepts(t=step * DT, detections=[blue(), light(0.0)]), state, rule)
     assert action.lines == (("II.1",) if rule == "paper" else ("II.1", "4.4-probe", "II.3", "II.4", "II.7", "II.11"))
+
+
+def test_hold_rule_never_transports():
+    # "hold" (used by the assembly evolution): connected s-bots stand still, blue or not.
+    state = connected(Mode.WAITING, turret_command=0.4)
+    for t in (1.0, params.PROBE_PERIOD, 50.0):
+        action, state = transport_step(percepts(t=t, detections=[light(0.3)]), state, "hold")
+        assert action.lines == ("hold",) and action.left == action.right == 0.0
+        assert action.gripper_close and action.led == Colour.RED and action.turret_angle == 0.4
+        assert state.mode == Mode.WAITING

@@ -8,8 +8,8 @@ Algorithm II, as implemented (line numbers of the paper's listing):
   2  repeat
   3    alpha <- target direction: the bearing of the light beacon in the camera (turret
        frame); when the beacon is not seen, the last bearing is kept
-  4    if (stagnation): a treel's force or the turret's torque above its threshold
-       (STAGNATION_TREEL_FORCE, STAGNATION_TURRET_TORQUE) for STAGNATION_STEPS steps
+  4    if (stagnation): the traction system's force or the turret's torque above its
+       threshold (STAGNATION_TRACTION_FORCE, STAGNATION_TURRET_TORQUE) for STAGNATION_STEPS steps
   6      execute recovery move: back off at RECOVERY_WHEEL_SPEED for RECOVERY_STEPS steps
   7    else if (risk of stagnation): the chassis is more than HARD_ALIGNMENT_ANGLE off the
        target direction
@@ -33,6 +33,9 @@ Start rules (line 1):
   motors stalls during the probe the structure moves the prey, and it keeps transporting
   (no longer waiting for blue ones); if a motor stalls (stagnation), it stops and waits for
   the next probe. Without blue objects in view it behaves exactly as the paper's rule.
+- "hold": connected s-bots never start transporting (they hold still, ring red). The
+  assembly module's evolution uses it, so that its evaluation does not depend on the
+  transport module.
 """
 from __future__ import annotations
 
@@ -45,7 +48,7 @@ from sbot_drake.controllers.assembly import Action, Mode, ModuleState, Percepts
 from sbot_drake.scene import Colour
 from sbot_drake.sensors.geometry import wrap_angle
 
-START_RULES = ("paper", "collective")
+START_RULES = ("paper", "collective", "hold")
 
 
 def sees_blue(p: Percepts) -> bool:
@@ -61,9 +64,11 @@ def target_direction(p: Percepts, last: float) -> float:
 
 
 def stalled(p: Percepts) -> bool:
-    """One step's stagnation reading: a treel force or the turret torque over threshold."""
-    left, right, turret = np.abs(np.asarray(p.torques, dtype=float))
-    return max(left, right) > params.STAGNATION_TREEL_FORCE or turret > params.STAGNATION_TURRET_TORQUE
+    """One step's stagnation reading: the traction system's force |F_left + F_right| or the
+    turret torque over threshold. (The sum, not each treel: turning loads the two treels
+    in opposite senses, and a structure turning while it pulls is not stalled.)"""
+    left, right, turret = np.asarray(p.torques, dtype=float)
+    return abs(left + right) > params.STAGNATION_TRACTION_FORCE or abs(turret) > params.STAGNATION_TURRET_TORQUE
 
 
 def _probe_starts(t: float) -> bool:
@@ -77,6 +82,8 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
     """One control step of Algorithm II for a connected s-bot (mode WAITING or TRANSPORT)."""
     if p.t >= params.LIFESPAN:  # line 15: until timeout reached
         return Action(turret_angle=s.turret_command, gripper_close=True, led=Colour.RED, lines=("II.15",)), replace(s, mode=Mode.EXPIRED)
+    if s.mode == Mode.WAITING and start_rule == "hold":
+        return _stand_still(s, ("hold",))
     if s.mode == Mode.WAITING:  # line 1: wait until no blue objects are perceived
         if not sees_blue(p):
             s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)

@@ -52,6 +52,8 @@ def _evolve(args) -> int:
           f"({args.robots} s-bots, {args.duration:g} s, fast profile) on {args.workers} worker(s)", flush=True)
     provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True))
     print(f"chosen genotype: validation fitness {provenance['validation_fitness']:.3f}")
+    if provenance["diverged_trials"]:
+        print(f"warning: {provenance['diverged_trials']} evaluation trials diverged and scored 0", file=sys.stderr)
     for name in ("assembly_weights.json", "fitness.csv", "fitness.png", "run.json", "checkpoint.json"):
         print(out / name)
     if args.install:
@@ -165,7 +167,10 @@ def _transport(args) -> int:
                      stop=lambda runner, k: prey_in_target_zone(runner.scene().prey_xy))
         print(html)
     print(f"done in {time.perf_counter() - started:.0f} s; results in {out}")
-    return 0
+    diverged = [(name, row["trial"], row["failure"]) for name, rows in runs.items() for row in rows if row["status"] != "ok"]
+    for name, trial, failure in diverged:
+        print(f"error: {name} trial {trial} diverged: {failure} (kept in the results, marked diverged)", file=sys.stderr)
+    return 1 if diverged else 0
 
 
 def add_transport_command(commands) -> None:

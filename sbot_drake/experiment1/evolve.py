@@ -6,6 +6,8 @@ project's generational GA (`sbot_drake.evolution`, the same one Experiment 2 use
 Evaluation (our design, documented in docs/CHOICES.md): a genotype drives every s-bot of a
 short trial of the Experiment 1 arena (`EVOLUTION_ROBOTS` s-bots at random start points
 and orientations, prey at the centre, `fast` profile, noise on, `EVOLUTION_DURATION` s).
+Connected s-bots hold still (start rule "hold"): the assembly module is evaluated on its
+own, as in Groß and Dorigo 2004, and its evaluation does not depend on the transport module.
 Each s-bot scores
 
     f_s = 1 + (T - t_c) / T                    if it connected at t_c (to a red object),
@@ -96,7 +98,8 @@ class AssemblyEvaluator:
     def __init__(self, robots: int, duration: float):
         from sbot_drake.trial import TrialRunner
 
-        scenario = transport_scenario(weights=np.zeros(15), profile=EVOLUTION_PROFILE, duration=duration, robots=robots)
+        scenario = transport_scenario("hold", weights=np.zeros(15), profile=EVOLUTION_PROFILE, duration=duration,
+                                      robots=robots)
         self.runner = TrialRunner(scenario)
         self.duration = duration
 

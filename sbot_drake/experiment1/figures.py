@@ -15,6 +15,11 @@ from sbot_drake import params  # noqa: E402
 from sbot_drake.experiment1.setup import start_points  # noqa: E402
 
 
+# Fig. 9a of the paper, from its text (Sec. 4.3): six connected in every trial but 3, 12, 29
+# (five) and 18 (four), trials numbered from 1.
+PAPER_CONNECTED = [5 if k in (3, 12, 29) else 4 if k == 18 else 6 for k in range(1, 31)]
+
+
 def _save(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=120, bbox_inches="tight")
@@ -61,10 +66,14 @@ def figure_9(rows: list[dict], out_dir: str | Path, label: str = "") -> list[Pat
     out = Path(out_dir)
     suffix = f" ({label})" if label else ""
     paths = []
-    fig, ax = plt.subplots(figsize=(8, 3))
     robots = max(int(r["working_robots"]) for r in rows)
-    _trial_axis(ax, rows, [r["connected"] for r in rows], "s-bots connected", f"Fig. 9a: s-bots connected{suffix}",
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharey=True)
+    _trial_axis(axes[0], rows, [r["connected"] for r in rows], "s-bots connected", f"Fig. 9a: s-bots connected, ours{suffix}",
                 "tab:blue", robots + 0.5)
+    paper_rows = [{"trial": k} for k in range(30)]
+    _trial_axis(axes[1], paper_rows, PAPER_CONNECTED, "s-bots connected",
+                "the paper (Sec. 4.3: trials 3, 12, 29 missed one s-bot, trial 18 two)", "tab:gray", 6.5)
+    fig.tight_layout()
     paths.append(_save(fig, out / "fig9a.png"))
     fig, ax = plt.subplots(figsize=(8, 3))
     _trial_axis(ax, rows, [r["sbot_connections"] for r in rows], "s-bot to s-bot connections",
