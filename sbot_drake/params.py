@@ -107,8 +107,17 @@ GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: a
 #   6.5 N weight on its wheels and casters sinks it by about 0.1 mm
 CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
 CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
-MAX_PENETRATION = 0.01  # m: a trial with deeper penetration is flagged as diverged
+MAX_PENETRATION = 0.01  # m: a trial with deeper penetration than this plus the step's closing
+#   travel (max_penetration below) is flagged as diverged
 MAX_SPEED = 2.0  # m/s: a body moving faster than this (13x top speed) flags divergence
+
+
+def max_penetration(time_step: float) -> float:
+    """Deepest penetration (m) a sound trial may show with plant step `time_step` (s):
+    MAX_PENETRATION plus 2 v_max dt. Point contacts act only once bodies overlap, so in one
+    step two s-bots closing at full speed overlap by up to 2 v_max dt (3 cm in the fast
+    profile's 0.1 s, 3 mm at 0.01 s) before the contact pushes them apart."""
+    return MAX_PENETRATION + 2 * MAX_LINEAR_SPEED * time_step
 
 # --- sensors ------------------------------------------------------------------------------
 CONTROL_PERIOD = 0.1  # s [paper] Sec. 5.1.2: 10 Hz, Euler step 0.1

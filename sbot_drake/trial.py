@@ -8,7 +8,8 @@ places the robots from the trial's seed, and steps the simulator one control per
 turret commands are carried out (Drake wants constraint status and joint locks changed
 between AdvanceTo() calls).
 
-A trial whose state turns NaN, whose bodies penetrate deeper than MAX_PENETRATION or move
+A trial whose state turns NaN, whose bodies penetrate deeper than `params.max_penetration`
+(1 cm plus the travel of one plant step) or move
 faster than MAX_SPEED, or whose solver fails, ends with status "diverged" and the reason;
 the record up to that point is kept, and the caller decides what to do (nothing crashes).
 """
@@ -212,8 +213,9 @@ class TrialRunner:
         # discrete solve (unsampled) or lag a step and miss overlapping starts (sampled).
         query = plant.get_geometry_query_input_port().Eval(plant_context)
         depths = [pair.depth for pair in query.ComputePointPairPenetration()]
-        if depths and max(depths) > params.MAX_PENETRATION:
-            return f"penetration {max(depths) * 1000:.1f} mm > {params.MAX_PENETRATION * 1000:.0f} mm"
+        limit = params.max_penetration(self.scenario.time_step)
+        if depths and max(depths) > limit:
+            return f"penetration {max(depths) * 1000:.1f} mm > {limit * 1000:.0f} mm"
         return ""
 
     # --- running ------------------------------------------------------------------------

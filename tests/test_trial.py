@@ -67,12 +67,13 @@ def test_scenario_seed_is_the_default():
 # --- divergence ----------------------------------------------------------------------------
 def test_overlapping_robots_are_reported_as_diverged():
     # parse_scenario refuses overlapping robots; a Scenario built in Python skips that
-    # check. 50 mm apart, the rings (radius 58 mm) interpenetrate by 66 mm > MAX_PENETRATION
-    # (10 mm): the first check, before any step, flags it, and nothing is raised.
+    # check. 50 mm apart, the rings (radius 58 mm) interpenetrate by 66 mm > 13 mm (1 cm
+    # plus 2 v_max dt at dt = 0.01 s): the first check, before any step, flags it, and
+    # nothing is raised.
     overlapping = Scenario(profile="planar", duration=1.0, noise=False, robots=[RobotSpec(0, 0), RobotSpec(0.05, 0)])
     record = TrialRunner(overlapping).run()
     assert record.status == "diverged" and not record.ok
-    assert "penetration 66.0 mm" in record.failure
+    assert "penetration 66.0 mm > 13 mm" in record.failure
     assert len(record.times) == 1
 
 
@@ -160,3 +161,9 @@ def test_save_writes_arrays_tables_and_summary(tmp_path):
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["status"] == "ok" and summary["robots"] == 2
     assert [e["event"] for e in summary["events"]] == ["connect", "release"]
+
+
+def test_penetration_bound_allows_one_step_of_closing_travel():
+    # Two s-bots closing at full speed overlap by up to 2 v_max dt before contact acts.
+    assert params.max_penetration(0.01) == pytest.approx(0.013)
+    assert params.max_penetration(0.1) == pytest.approx(0.040)

@@ -158,14 +158,16 @@ def _transport(args) -> int:
     if args.html_trial is not None:
         from sbot_drake.replay import write_replay
 
-        name = names[0]
-        rule, disabled = CONFIGURATIONS[name]
-        config = dataclasses.replace(base, start_rule=rule, disabled=disabled)
-        seed = config.seeds()[args.html_trial]
-        html = out / f"replay_trial{args.html_trial:02d}.html"
-        write_replay(config.scenario(), html, seed=seed, title=f"Experiment 1, {config.describe()}, trial {args.html_trial} (seed {seed})",
-                     stop=lambda runner, k: prey_in_target_zone(runner.scene().prey_xy))
-        print(html)
+        for name in names:  # one replay per configuration, in its folder
+            rule, disabled = CONFIGURATIONS[name]
+            config = dataclasses.replace(base, start_rule=rule, disabled=disabled)
+            seed = config.seeds()[args.html_trial]
+            folder = out / name if args.compare else out
+            html = folder / f"replay_trial{args.html_trial:02d}.html"
+            write_replay(config.scenario(), html, seed=seed,
+                         title=f"Experiment 1, {config.describe()}, trial {args.html_trial} (seed {seed})",
+                         stop=lambda runner, k: prey_in_target_zone(runner.scene().prey_xy))
+            print(html)
     print(f"done in {time.perf_counter() - started:.0f} s; results in {out}")
     diverged = [(name, row["trial"], row["failure"]) for name, rows in runs.items() for row in rows if row["status"] != "ok"]
     for name, trial, failure in diverged:
@@ -184,7 +186,8 @@ def add_transport_command(commands) -> None:
     transport.add_argument("--workers", type=int, default=default_workers(), metavar="K",
                            help=f"worker processes (default: the CPU count, {default_workers()})")
     transport.add_argument("--out", default="out/transport", metavar="DIR", help="output folder (default out/transport/)")
-    transport.add_argument("--html-trial", type=int, metavar="I", help="also write an offline HTML replay of trial I")
+    transport.add_argument("--html-trial", type=int, metavar="I",
+                           help="also write an offline HTML replay of trial I (with --compare: one per configuration)")
     transport.add_argument("--rule", choices=("paper", "collective"), default="paper",
                            help="transport start rule: the paper's (wait until no blue s-bot is seen) or the collective decision")
     transport.add_argument("--disabled", action="store_true", help="s-bot 0 is broken: it never moves (Sec. 4.4 variant)")
