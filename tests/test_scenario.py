@@ -97,6 +97,18 @@ ERRORS = [
     _error("nan-duration", "duration: .nan\n" + ONE_ROBOT, "duration"),
     _error("negative-seed", "seed: -3\n" + ONE_ROBOT, "seed", "-3"),
     _error("bad-temperature", "zones:\n  - {temperature: 3}\n" + ONE_ROBOT, "zones[0].temperature"),
+    _error("too-few-points", "random_robots:\n  - {count: 3, points: [{x: 1}, {x: 2}]}\n",
+           "random_robots[0].count", "without replacement", "2 points"),
+    _error("point-overlaps-prey", "prey: {x: 0, y: 0}\nrandom_robots:\n  - {count: 1, points: [{x: 1}, {x: 0.1}]}\n",
+           "random_robots[0].points[1]", "prey"),
+    _error("points-overlap", "random_robots:\n  - {count: 1, points: [{x: 1}, {x: 1.05}]}\n",
+           "random_robots[0].points[0]", "points[1]"),
+    _error("point-not-a-mapping", "random_robots:\n  - {count: 1, points: [[1, 2]]}\n", "points[0]", "mapping"),
+    _error("unknown-start-rule", "robots:\n  - {x: 0, controller: {kind: modular, start_rule: vote}}\n",
+           "robots[0]", "start_rule", "vote", "collective"),
+    _error("wrong-weight-count", "robots:\n  - {x: 0, controller: {kind: modular, weights: [1, 2, 3]}}\n",
+           "robots[0]", "weights", "15", "not 3"),
+    _error("disabled-out-of-range", "disabled_robots: [2]\n" + ONE_ROBOT, "disabled_robots[0]", "no robot 2"),
 ]
 
 
