@@ -170,7 +170,11 @@ STAGNATION_TURRET_TORQUE = 0.95 * TURRET_TORQUE_LIMIT  # N m [choice] likewise f
 STAGNATION_STEPS = 5  # [choice] control steps (0.5 s) the readings must stay above threshold:
 #   longer than the start-up transient of a pull (the prey is under way within ~0.1 s)
 RECOVERY_STEPS = 5  # [choice] Algorithm II line 6: the recovery move lasts 0.5 s ...
-RECOVERY_WHEEL_SPEED = -0.5 * WHEEL_SPEED_LIMIT  # rad/s ... backing off at half speed
+RECOVERY_WHEEL_SPEED = -0.5 * WHEEL_SPEED_LIMIT  # rad/s ... backing off at half speed, ...
+RECOVERY_BEAT = 2.0  # s [choice] ... then standing until the next multiple of this on the
+#   trial clock: the s-bots of a stalled structure resume together. (Without it, s-bots
+#   that stalled at different times kept backing off while the others pulled, and a fully
+#   assembled structure could stay stuck for the whole trial.)
 HARD_ALIGNMENT_ANGLE = math.radians(45)  # [choice] Algorithm II line 7: "risk of stagnation"
 #   when the chassis is more than this off the light's direction: turn on the spot
 HARD_ALIGNMENT_GAIN = 2 * WHEEL_SPEED_LIMIT / math.pi  # rad/s per rad [choice] on-the-spot

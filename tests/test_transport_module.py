@@ -196,7 +196,16 @@ def test_lines_4_6_stagnation_triggers_recovery(torques):
         assert a.lines == ("II.3", "II.6")
         assert a.left == a.right == params.RECOVERY_WHEEL_SPEED
     assert state.recovery_steps == 0
-    action, state = transport_step(percepts(t=(100 + n + r) * DT, detections=[light(0.0)]), state)
+    # then it stands until the next beat of the trial clock (stalled at 10.4 s, backed off
+    # by 10.9 s: resumes at 12.0 s with RECOVERY_BEAT = 2 s), so stalled s-bots resume together
+    assert state.resume_at == pytest.approx(math.ceil((100 + n - 1 + r) * DT / params.RECOVERY_BEAT) * params.RECOVERY_BEAT)
+    k = 100 + n - 1 + r
+    while k * DT < state.resume_at - 1e-9:
+        action, state = transport_step(percepts(t=k * DT, detections=[light(0.0)], torques=TREEL_STALL), state)
+        assert action.lines == ("II.3", "II.6") and action.left == action.right == 0.0
+        k += 1
+    assert k * DT == pytest.approx(state.resume_at)
+    action, state = transport_step(percepts(t=k * DT, detections=[light(0.0)]), state)
     assert action.lines == ("II.3", "II.4", "II.7", "II.11")
     assert action.left == pytest.approx(V) and action.right == pytest.approx(V)
 

@@ -67,8 +67,9 @@ class ModuleState:
 
     mode: `Mode`; grasping: the gripper was told to close at the previous step (Algorithm I
     line 8) and the outcome is checked now (line 10); stagnant_steps: consecutive steps
-    with a stalled motor (Algorithm II line 4); recovery_steps: steps of recovery move
-    left (line 6); turret_command: the last turret set-point (rad, unwrapped, so the motor
+    with a stalled motor (Algorithm II line 4); recovery_steps: steps of the recovery
+    move's back-off left (line 6); resume_at: when the recovery move ends and pulling
+    resumes (s, the next beat of the trial clock after the back-off; -1 when none); turret_command: the last turret set-point (rad, unwrapped, so the motor
     never takes the long way round); alpha: the last target direction seen (rad, turret
     frame); connected_at: time of the connection (s, -1 before); probe_until: end of the
     current collective-rule probe (s, -1 when none).
@@ -78,6 +79,7 @@ class ModuleState:
     grasping: bool = False
     stagnant_steps: int = 0
     recovery_steps: int = 0
+    resume_at: float = -1.0
     turret_command: float = 0.0
     alpha: float = math.pi
     connected_at: float = -1.0
@@ -85,12 +87,13 @@ class ModuleState:
 
     def to_vector(self) -> np.ndarray:
         return np.array([int(self.mode), float(self.grasping), self.stagnant_steps, self.recovery_steps,
-                         self.turret_command, self.alpha, self.connected_at, self.probe_until], dtype=float)
+                         self.resume_at, self.turret_command, self.alpha, self.connected_at, self.probe_until],
+                        dtype=float)
 
     @classmethod
     def from_vector(cls, v) -> "ModuleState":
         return cls(Mode(int(round(v[0]))), bool(v[1] > 0.5), int(round(v[2])), int(round(v[3])),
-                   float(v[4]), float(v[5]), float(v[6]), float(v[7]))
+                   float(v[4]), float(v[5]), float(v[6]), float(v[7]), float(v[8]))
 
 
 STATE_SIZE = len(ModuleState().to_vector())
@@ -144,7 +147,7 @@ def assembly_step(weights: np.ndarray, p: Percepts, s: ModuleState) -> tuple[Act
         if p.gripper_status == GripperStatus.CONNECTED:
             # lines 11-12: activate color ring in red, activate transport module
             state = replace(s, mode=Mode.WAITING, grasping=False, connected_at=p.t, turret_command=0.0,
-                            stagnant_steps=0, recovery_steps=0)
+                            stagnant_steps=0, recovery_steps=0, resume_at=-1.0)
             return Action(gripper_close=True, led=Colour.RED, lines=("I.10", "I.11", "I.12")), state
         # line 14: open gripper; the assembly procedure restarts from the beginning
         return Action(gripper_close=False, led=Colour.BLUE, lines=("I.10", "I.14")), replace(s, grasping=False)

@@ -10,7 +10,9 @@ Algorithm II, as implemented (line numbers of the paper's listing):
        frame); when the beacon is not seen, the last bearing is kept
   4    if (stagnation): the traction system's force or the turret's torque above its
        threshold (STAGNATION_TRACTION_FORCE, STAGNATION_TURRET_TORQUE) for STAGNATION_STEPS steps
-  6      execute recovery move: back off at RECOVERY_WHEEL_SPEED for RECOVERY_STEPS steps
+  6      execute recovery move: back off at RECOVERY_WHEEL_SPEED for RECOVERY_STEPS steps,
+         then stand until the next beat of the trial clock (every RECOVERY_BEAT s), so
+         that the s-bots of a structure that stalled resume pulling together
   7    else if (risk of stagnation): the chassis is more than HARD_ALIGNMENT_ANGLE off the
        target direction
   9      hard alignment (alpha): turn on the spot towards it
@@ -39,6 +41,7 @@ Start rules (line 1):
 """
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -89,7 +92,7 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
             s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
         elif start_rule == "collective":
             if s.probe_until < 0 and _probe_starts(p.t):
-                s = replace(s, probe_until=p.t + params.PROBE_DURATION, stagnant_steps=0, recovery_steps=0)
+                s = replace(s, probe_until=p.t + params.PROBE_DURATION, stagnant_steps=0, recovery_steps=0, resume_at=-1.0)
             if s.probe_until >= 0:
                 if p.t >= s.probe_until:  # the probe pulled without stalling: commit
                     s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
@@ -98,7 +101,7 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
                     if "II.6" in action.lines:  # stagnation: the structure cannot move the prey
                         return (Action(turret_angle=state.turret_command, gripper_close=True, led=Colour.RED,
                                        lines=("II.1", "4.4-probe-stalled")),
-                                replace(state, probe_until=-1.0, recovery_steps=0, stagnant_steps=0))
+                                replace(state, probe_until=-1.0, recovery_steps=0, stagnant_steps=0, resume_at=-1.0))
                     return replace(action, lines=("II.1", "4.4-probe") + action.lines), state
             if s.mode == Mode.WAITING:
                 return _stand_still(s, ("II.1", "4.4-wait"))
@@ -120,12 +123,17 @@ def _transport_move(p: Percepts, s: ModuleState) -> tuple[Action, ModuleState]:
     s = replace(s, alpha=alpha, turret_command=turret, stagnant_steps=stagnant)
     red = dict(turret_angle=turret, gripper_close=True, led=Colour.RED)
     v = params.WHEEL_SPEED_LIMIT
-    if s.recovery_steps > 0:  # line 6, continued
+    if s.recovery_steps > 0:  # line 6, continued: backing off
         back = params.RECOVERY_WHEEL_SPEED
         return Action(back, back, **red, lines=("II.3", "II.6")), replace(s, recovery_steps=s.recovery_steps - 1, stagnant_steps=0)
+    if p.t < s.resume_at - 1e-9:  # line 6, continued: standing until the beat
+        return Action(0.0, 0.0, **red, lines=("II.3", "II.6")), replace(s, stagnant_steps=0)
     if stagnant >= params.STAGNATION_STEPS:  # line 4: if (stagnation) -> line 6: recovery move
         back = params.RECOVERY_WHEEL_SPEED
-        return Action(back, back, **red, lines=("II.3", "II.4", "II.6")), replace(s, recovery_steps=params.RECOVERY_STEPS - 1, stagnant_steps=0)
+        backed_off = p.t + params.RECOVERY_STEPS * params.CONTROL_PERIOD
+        resume = math.ceil(backed_off / params.RECOVERY_BEAT - 1e-9) * params.RECOVERY_BEAT
+        return (Action(back, back, **red, lines=("II.3", "II.4", "II.6")),
+                replace(s, recovery_steps=params.RECOVERY_STEPS - 1, stagnant_steps=0, resume_at=resume))
     if abs(mismatch) > params.HARD_ALIGNMENT_ANGLE:  # line 7: risk of stagnation
         spin = float(np.clip(params.HARD_ALIGNMENT_GAIN * mismatch, -v, v))  # line 9: turn on the spot
         return Action(-spin, spin, **red, lines=("II.3", "II.4", "II.7", "II.9")), s
