@@ -319,7 +319,7 @@ def test_module_state_defaults():
     s = ModuleState()
     assert s.mode == Mode.ASSEMBLY and not s.grasping
     assert s.connected_at == -1.0 and s.probe_until == -1.0
-    assert STATE_SIZE == 9 == len(s.to_vector())
+    assert STATE_SIZE == 10 == len(s.to_vector())
 
 
 @pytest.mark.parametrize("state", [
@@ -339,7 +339,7 @@ def test_module_state_vector_round_trip(state):
 
 
 def test_module_state_from_slightly_perturbed_vector():
-    v = ModuleState(Mode.TRANSPORT, True, 4, 1).to_vector() + np.array([0.2, -0.3, 0.1, -0.2, 0, 0, 0, 0, 0])
+    v = ModuleState(Mode.TRANSPORT, True, 4, 1).to_vector() + np.array([0.2, -0.3, 0.1, -0.2, 0, 0, 0, 0, 0, 0])
     assert ModuleState.from_vector(v) == ModuleState(Mode.TRANSPORT, True, 4, 1)
 
 

@@ -75,7 +75,7 @@ def test_six_assemble_and_transport_the_prey_into_the_target_zone():
     runner = TrialRunner(scenario(_ring(6, prey_x)))
     record = runner.run(seed=4, stop=_stop_in_zone)
     assert record.ok, record.failure
-    metrics = measure(record, 0, modes=[m.name for m in _modes(runner)])
+    metrics = measure(record, 0)
     assert metrics.connected == 6 and metrics.prey_connections + metrics.sbot_connections == 6
     assert metrics.success and metrics.success_time < 20.0
     assert metrics.assembly_time < 5.0

@@ -72,7 +72,9 @@ class ModuleState:
     resumes (s, the next beat of the trial clock after the back-off; -1 when none); turret_command: the last turret set-point (rad, unwrapped, so the motor
     never takes the long way round); alpha: the last target direction seen (rad, turret
     frame); connected_at: time of the connection (s, -1 before); probe_until: end of the
-    current collective-rule probe (s, -1 when none).
+    current collective-rule probe (s, -1 when none); pulling_since: when Algorithm II's
+    line 1 let it start transporting (s, -1 while it waits, or never did: Sec. 4.4's
+    blocked s-bots).
     """
 
     mode: Mode = Mode.ASSEMBLY
@@ -84,16 +86,17 @@ class ModuleState:
     alpha: float = math.pi
     connected_at: float = -1.0
     probe_until: float = -1.0
+    pulling_since: float = -1.0
 
     def to_vector(self) -> np.ndarray:
         return np.array([int(self.mode), float(self.grasping), self.stagnant_steps, self.recovery_steps,
-                         self.resume_at, self.turret_command, self.alpha, self.connected_at, self.probe_until],
-                        dtype=float)
+                         self.resume_at, self.turret_command, self.alpha, self.connected_at, self.probe_until,
+                         self.pulling_since], dtype=float)
 
     @classmethod
     def from_vector(cls, v) -> "ModuleState":
         return cls(Mode(int(round(v[0]))), bool(v[1] > 0.5), int(round(v[2])), int(round(v[3])),
-                   float(v[4]), float(v[5]), float(v[6]), float(v[7]), float(v[8]))
+                   float(v[4]), float(v[5]), float(v[6]), float(v[7]), float(v[8]), float(v[9]))
 
 
 STATE_SIZE = len(ModuleState().to_vector())

@@ -89,13 +89,13 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
         return _stand_still(s, ("hold",))
     if s.mode == Mode.WAITING:  # line 1: wait until no blue objects are perceived
         if not sees_blue(p):
-            s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
+            s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0, pulling_since=p.t)
         elif start_rule == "collective":
             if s.probe_until < 0 and _probe_starts(p.t):
                 s = replace(s, probe_until=p.t + params.PROBE_DURATION, stagnant_steps=0, recovery_steps=0, resume_at=-1.0)
             if s.probe_until >= 0:
                 if p.t >= s.probe_until:  # the probe pulled without stalling: commit
-                    s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0)
+                    s = replace(s, mode=Mode.TRANSPORT, probe_until=-1.0, pulling_since=p.t)
                 else:
                     action, state = _transport_move(p, s)
                     if "II.6" in action.lines:  # stagnation: the structure cannot move the prey

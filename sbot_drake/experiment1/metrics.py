@@ -13,6 +13,8 @@ Definitions (the paper's where it gives them, ours otherwise, docs/CHOICES.md):
 - transport_speed: the prey's path length from transport_start to success_time divided
   by transport_time (cm/s; paper: 8.20 cm/s mean).
 - missed_grasps: grasps that failed (gripper closed on nothing; Sec. 4.2.1), releases.
+- blocked_waiting: connected s-bots that never started transporting because they kept
+  seeing a blue s-bot (Algorithm II line 1; the weakness of Sec. 4.4).
 """
 from __future__ import annotations
 
@@ -47,7 +49,7 @@ class TrialMetrics:
     prey_distance: float  # m, the prey's net displacement towards the beacon at the end
     missed_grasps: int
     releases: int
-    blocked_waiting: int  # connected s-bots still waiting for blue ones at the end (Sec. 4.4)
+    blocked_waiting: int  # connected s-bots that never started transporting (Sec. 4.4)
     sim_s: float
     wall_s: float
 
@@ -55,9 +57,9 @@ class TrialMetrics:
         return {k: (round(v, 3) if isinstance(v, float) and math.isfinite(v) else v) for k, v in asdict(self).items()}
 
 
-def measure(record, trial: int, disabled=(), modes=()) -> TrialMetrics:
-    """The metrics of one trial (module docstring). `modes`: each controller's final
-    `Mode` name, for blocked_waiting."""
+def measure(record, trial: int, disabled=(), blocked: int = 0) -> TrialMetrics:
+    """The metrics of one trial (module docstring). `blocked`: how many connected s-bots
+    never started transporting, waiting for blue ones (from the controllers' state)."""
     n = record.num_robots
     working = [i for i in range(n) if i not in set(disabled)]
     connected_steps = record.gripper[:, :, 0] == GripperStatus.CONNECTED  # (T, N)
@@ -88,6 +90,6 @@ def measure(record, trial: int, disabled=(), modes=()) -> TrialMetrics:
         prey_distance=float(prey[-1, 0] - prey[0, 0]),
         missed_grasps=sum(1 for e in record.events if e[2] == "miss"),
         releases=sum(1 for e in record.events if e[2] == "release"),
-        blocked_waiting=sum(1 for m in modes if m == "WAITING"),
+        blocked_waiting=int(blocked),
         sim_s=float(record.times[-1]), wall_s=float(record.wall_s),
     )

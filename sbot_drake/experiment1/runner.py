@@ -77,9 +77,10 @@ class TransportWorker:
         trial, seed = task
         runner = self.runner
         record = runner.run(seed=seed, stop=lambda r, k: prey_in_target_zone(r.scene().prey_xy))
-        modes = [s.controller.module_state(s.controller.GetMyContextFromRoot(runner.context)).mode.name
-                 for s in runner.simulation.sbots]
-        metrics = measure(record, trial, self.config.disabled, modes)
+        states = [s.controller.module_state(s.controller.GetMyContextFromRoot(runner.context))
+                  for s in runner.simulation.sbots]
+        blocked = sum(1 for s in states if s.connected_at >= 0 and s.pulling_since < 0)
+        metrics = measure(record, trial, self.config.disabled, blocked)
         path = np.column_stack([record.times, record.prey])[::PATH_EVERY]
         if len(record.times) % PATH_EVERY != 1:
             path = np.vstack([path, np.append(record.times[-1], record.prey[-1])])
