@@ -40,7 +40,8 @@ the bare plant is built.
 
 Experiment 1 (suite `transport`, sbot_drake/experiment1):
     e_transport_300s   one full 300 s transport trial (6 s-bots, modular controller with the
-                       shipped weights, `planar`, no early stop): realtime factor, target 40x
+                       shipped weights, `planar`, no early stop): realtime factor, target 40x,
+                       and the bare plant replaying it (as above)
     f_transport_30_w1  the 30-trial run of `sbot-drake transport` (trials stop when the prey
     f_transport_30_w2  reaches the target zone) with 1 and 2 worker processes: wall time
                        (target < 600 s with 2 workers) and speed-up (target >= 1.8x)
@@ -281,10 +282,14 @@ def run_transport_trial(quick: bool) -> dict:
     started = time.perf_counter()
     runner = TrialRunner(transport_scenario(duration=sim_s))
     build_s = time.perf_counter() - started
+    scenario = runner.scenario
     record = runner.run(seed=SEED)
+    peak = _peak_rss_mb()
+    _, bare_s = _bare_plant_wall_s(scenario, record)
     return {"case": "e_transport_300s", "robots": record.num_robots, "profile": "planar", "sim_s": sim_s,
             "build_s": build_s, "wall_s": record.wall_s, "realtime_factor": sim_s / record.wall_s,
-            "status": record.status, "peak_rss_mb": _peak_rss_mb()}
+            "bare_plant_wall_s": bare_s, "bare_plant_realtime_factor": sim_s / bare_s,
+            "overhead_ratio": record.wall_s / bare_s, "status": record.status, "peak_rss_mb": peak}
 
 
 def run_transport_trials(workers: int, quick: bool) -> dict:
@@ -351,7 +356,8 @@ def transport_report(rows: list[dict]) -> list[str]:
         r = by["e_transport_300s"]
         lines.append(f"e_transport_300s: one {r['sim_s']:g} s transport trial (6 s-bots + prey, planar) in {r['wall_s']:.1f} s: "
                      f"{r['realtime_factor']:.1f}x real time (target >= {TARGET_TRANSPORT_RTF:g}x: "
-                     f"{_verdict(r['realtime_factor'] >= TARGET_TRANSPORT_RTF)}), {r['status']}")
+                     f"{_verdict(r['realtime_factor'] >= TARGET_TRANSPORT_RTF)}), {r['status']}; its bare plant "
+                     f"{r['bare_plant_wall_s']:.1f} s ({r['bare_plant_realtime_factor']:.1f}x), overhead {r['overhead_ratio']:.2f}")
     for w in (1, 2):
         r = by.get(f"f_transport_30_w{w}")
         if r:

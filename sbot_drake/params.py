@@ -76,8 +76,11 @@ GRIPPER_MAX_MISALIGNMENT = math.radians(35)  # [choice] largest angle between th
 #   axis and the line to the ring's centre at which a grasp still holds (Sec. 3: "grasp at
 #   a wide angle range")
 GRIPPER_BARRIER_FIELD = math.radians(45)  # [choice] the light barrier sees a ring up to
-#   this angle; between 35 and 45 deg the barrier trips but the grasp fails (Sec. 4.2.1:
-#   failures "detected by monitoring the aperture of the grasping device")
+#   this angle; beyond 35 deg the barrier trips but the grasp fails (Sec. 4.2.1: failures
+#   "detected by monitoring the aperture of the grasping device"). Geometry limits this:
+#   a ring whose edge crosses the gripper axis within the barrier window lies at most 29
+#   deg (an s-bot's) or 34 deg (the prey's) off the axis, so in practice every grasp the
+#   barrier allows holds; failed grasps do not occur in the physics (docs/CHOICES.md)
 
 # --- prey ---------------------------------------------------------------------------------
 PREY_RADIUS = 0.10  # m [choice] diameter not in the text; Fig. 5 shows it about 1.7x an s-bot

@@ -21,7 +21,9 @@ GRIPPER_BARRIER_MAX beyond the s-bot's own edge, seen within GRIPPER_BARRIER_FIE
 gripper axis, is "between the teeth". The grasp itself holds only when the ring's centre
 lies within GRIPPER_MAX_MISALIGNMENT of the axis (narrower): a ring met at a steeper angle
 trips the barrier but the teeth slip off it, a failed grasp (CLOSED_EMPTY), which the
-assembly module detects and answers by reopening (Sec. 4.2.1).
+assembly module detects and answers by reopening (Sec. 4.2.1). With this module's window
+and cone the geometry keeps every ring the barrier sees within 34 deg, so such failures do
+not occur in practice (see params.GRIPPER_BARRIER_FIELD).
 """
 from __future__ import annotations
 
