@@ -166,3 +166,26 @@ def test_committed_transport_scenario_file_is_the_experiment():
     assert committed.random_robots == built.random_robots
     assert (committed.arena, committed.prey, committed.profile, committed.duration) == (
         built.arena, built.prey, built.profile, built.duration)
+
+
+def test_committed_results_are_what_the_command_produces():
+    # The first three trials of the committed 30-trial run (README), rerun here: the same
+    # seeds give the same outcomes. (Tolerances on times only guard against floating-point
+    # differences between machines; on the machine that made them they match exactly.)
+    import json
+    from pathlib import Path
+
+    from sbot_drake.experiment1.runner import TransportWorker
+
+    committed = json.loads((Path(__file__).resolve().parent.parent / "experiments" / "results" / "transport" / "paper"
+                            / "trials.json").read_text())
+    config = TransportConfig(**{**committed["config"], "disabled": tuple(committed["config"]["disabled"]),
+                                "weights": tuple(committed["config"]["weights"])})
+    assert config.seeds() == committed["seeds"]
+    worker = TransportWorker(config)
+    for row in committed["trials"][:3]:
+        ours = worker((row["trial"], row["seed"])).metrics.row()
+        for key in ("success", "connected", "sbot_connections", "prey_connections", "status"):
+            assert ours[key] == row[key], key
+        for key in ("assembly_time", "success_time"):
+            assert ours[key] == pytest.approx(row[key], abs=2.0), key
