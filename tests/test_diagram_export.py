@@ -54,9 +54,12 @@ def test_svg_written_when_dot_exists(exported):
         assert svg in written and svg.read_text().lstrip().startswith("<?xml")
 
 
-def test_committed_sbot_diagram_is_the_demo_export(tmp_path):
-    """diagrams/ holds the demo's export (regenerate with `sbot-drake diagram`). Only sbot0.dot
-    is compared: world.dot carries Drake's system ids, which depend on what the process built before."""
+@pytest.mark.parametrize("scenario_name, folder", [("demo.yaml", ""), ("transport.yaml", "transport")])
+def test_committed_sbot_diagram_is_the_export(tmp_path, scenario_name, folder):
+    """diagrams/ holds the demo's export (`sbot-drake diagram`) and diagrams/transport/
+    Experiment 1's (`sbot-drake diagram experiments/scenarios/transport.yaml --out
+    diagrams/transport`). Only sbot0.dot is compared: world.dot carries Drake's system ids,
+    which depend on what the process built before."""
     root = Path(__file__).resolve().parent.parent
-    export_diagrams(load_scenario(root / "experiments" / "scenarios" / "demo.yaml"), tmp_path)
-    assert (tmp_path / "sbot0.dot").read_text() == (root / "diagrams" / "sbot0.dot").read_text()
+    export_diagrams(load_scenario(root / "experiments" / "scenarios" / scenario_name), tmp_path)
+    assert (tmp_path / "sbot0.dot").read_text() == (root / "diagrams" / folder / "sbot0.dot").read_text()
