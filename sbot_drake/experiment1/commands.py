@@ -5,7 +5,12 @@
                                [--resume] [--install]
     sbot-drake transport [--trials 30] [--seed N] [--workers K] [--out DIR] [--html-trial I]
                          [--rule paper|collective] [--disabled] [--compare] [--duration S]
-                         [--profile planar|fast] [--weights FILE]
+                         [--profile planar|fast] [--weights FILE] [--no-noise]
+
+Exit status: 0 done; 1 a trial diverged (kept in the results, marked); 2 bad input (an
+option value, a corrupt genotype/weights file or checkpoint, an existing run that
+--resume would continue): the message names it and nothing is written or overwritten.
+Progress goes to stderr, results to the output folder.
 """
 from __future__ import annotations
 

@@ -62,7 +62,7 @@ def _star_speed() -> str:
 def paper_table(rows: list[dict]) -> tuple[str, dict]:
     """Markdown table: every figure of REFERENCE.md sec. 2, the paper's value and ours."""
     s = summarize(rows)
-    n, robots = s["trials"], s["robots"]
+    n = s["trials"]
     speed = s["transport_speed_mean"]
     ratio = speed / (100 * params.MAX_LINEAR_SPEED) if math.isfinite(speed) else math.nan
     lines = [
@@ -82,7 +82,6 @@ def paper_table(rows: list[dict]) -> tuple[str, dict]:
         ("4 s-bots in star formation", "~1 cm/s (8x slower)", _star_speed()),
         ("trials blocked by an unconnected s-bot in view (Sec. 4.4)", "4 (trials 3, 12, 18, 29)", f"{s['blocked_trials']}"),
     ]
-    del robots
     table = "| figure | paper | ours |\n|---|---|---|\n" + "\n".join(f"| {a} | {b} | {c} |" for a, b, c in lines)
     return table + "\n", s
 
