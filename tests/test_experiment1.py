@@ -16,7 +16,7 @@ from sbot_drake import params
 from sbot_drake.controllers.assembly import Mode
 from sbot_drake.experiment1.metrics import measure
 from sbot_drake.experiment1.runner import TransportConfig, run_trials
-from sbot_drake.experiment1.setup import prey_in_target_zone, start_points, transport_scenario
+from sbot_drake.experiment1.setup import start_points, stop_in_target_zone, transport_scenario
 from sbot_drake.scenario import draw_placement
 from sbot_drake.trial import TrialRunner
 from conftest import GRIP_GAP, scenario
@@ -44,10 +44,6 @@ def _ring(count: int, prey_x: float, first_deg: float = 0.0, step_deg: float = N
             f"robots:\n" + "\n".join(robots) + "\n" + extra)
 
 
-def _stop_in_zone(runner, k):
-    return prey_in_target_zone(runner.scene().prey_xy)
-
-
 def test_start_points_match_fig_6a_choice():
     points = start_points()
     assert points.shape == (16, 2)
@@ -73,7 +69,7 @@ def test_six_assemble_and_transport_the_prey_into_the_target_zone():
     # their rings red, see no blue one, align to the beacon and pull it into the zone.
     prey_x = params.BEACON_DISTANCE - params.TARGET_ZONE_RADIUS - 0.2
     runner = TrialRunner(scenario(_ring(6, prey_x)))
-    record = runner.run(seed=4, stop=_stop_in_zone)
+    record = runner.run(seed=4, stop=stop_in_target_zone)
     assert record.ok, record.failure
     metrics = measure(record, 0)
     assert metrics.connected == 6 and metrics.prey_connections + metrics.sbot_connections == 6

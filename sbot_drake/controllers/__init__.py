@@ -12,18 +12,12 @@ def _scripted(robot_index, spec):
 
 
 def _modular(robot_index, spec):
+    """Experiment 1's controller; kind 'disabled' is the same one, broken (never moves)."""
     from sbot_drake.controllers.modular import ModularController
     from sbot_drake.controllers.weights import assembly_weights
 
-    return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=False)
-
-
-def _disabled(robot_index, spec):
-    from sbot_drake.controllers.modular import ModularController
-    from sbot_drake.controllers.weights import assembly_weights
-
-    return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=True)
+    return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=spec.kind == "disabled")
 
 
 # kind -> factory(robot_index, ControllerSpec) -> Controller
-REGISTRY = {"scripted": _scripted, "modular": _modular, "disabled": _disabled}
+REGISTRY = {"scripted": _scripted, "modular": _modular, "disabled": _modular}

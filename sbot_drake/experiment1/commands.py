@@ -28,6 +28,12 @@ class OptionError(Exception):
     """A bad option value (exit status 2); the message names the option."""
 
 
+def _command_line() -> str:
+    """The command line as typed, when run as `sbot-drake` ('' when called otherwise, e.g.
+    through `cli.main` from Python), for the provenance of results."""
+    return "sbot-drake " + " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "sbot-drake" else ""
+
+
 def _positive(name: str, value, minimum=1):
     if value < minimum:
         raise OptionError(f"{name}: must be at least {minimum}, not {value}")
@@ -55,7 +61,8 @@ def _evolve(args) -> int:
         raise OptionError(f"--out: {out / 'checkpoint.json'} exists: pass --resume to continue that run, or choose another folder")
     print(f"seed {args.seed}; {args.generations} generations of {args.population} genotypes x {args.trials} trials "
           f"({args.robots} s-bots, {args.duration:g} s, fast profile) on {args.workers} worker(s)", flush=True)
-    provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True))
+    provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True),
+                                 command=_command_line())
     print(f"chosen genotype: validation fitness {provenance['validation_fitness']:.3f}")
     if provenance["diverged_trials"]:
         print(f"warning: {provenance['diverged_trials']} evaluation trials diverged and scored 0", file=sys.stderr)
@@ -117,7 +124,7 @@ def _transport(args) -> int:
     from sbot_drake.controllers.weights import load_weights_file
     from sbot_drake.experiment1 import figures, report
     from sbot_drake.experiment1.runner import TransportConfig, run_trials
-    from sbot_drake.experiment1.setup import prey_in_target_zone
+    from sbot_drake.experiment1.setup import stop_in_target_zone
     from sbot_drake.scenario import check_duration, check_seed
 
     _positive("--trials", args.trials)
@@ -137,11 +144,12 @@ def _transport(args) -> int:
           f"({', '.join(names)}) on {args.workers} worker(s)", flush=True)
     started = time.perf_counter()
     runs = {}
-    for name in names:
-        rule, disabled = CONFIGURATIONS[name]
-        config = dataclasses.replace(base, start_rule=rule, disabled=disabled)
-        folder = out / name if args.compare else out
-        results = run_trials(config, folder, progress=_trial_progress(name, started))
+    command = _command_line()
+    # name -> (configuration, output folder)
+    plan = {name: (dataclasses.replace(base, start_rule=CONFIGURATIONS[name][0], disabled=CONFIGURATIONS[name][1]),
+                   out / name if args.compare else out) for name in names}
+    for name, (config, folder) in plan.items():
+        results = run_trials(config, folder, progress=_trial_progress(name, started), command=command)
         rows = [r.metrics.row() for r in results]
         runs[name] = rows
         label = config.describe()
@@ -163,15 +171,12 @@ def _transport(args) -> int:
     if args.html_trial is not None:
         from sbot_drake.replay import write_replay
 
-        for name in names:  # one replay per configuration, in its folder
-            rule, disabled = CONFIGURATIONS[name]
-            config = dataclasses.replace(base, start_rule=rule, disabled=disabled)
+        for config, folder in plan.values():  # one replay per configuration, in its folder
             seed = config.seeds()[args.html_trial]
-            folder = out / name if args.compare else out
             html = folder / f"replay_trial{args.html_trial:02d}.html"
             write_replay(config.scenario(), html, seed=seed,
                          title=f"Experiment 1, {config.describe()}, trial {args.html_trial} (seed {seed})",
-                         stop=lambda runner, k: prey_in_target_zone(runner.scene().prey_xy))
+                         stop=stop_in_target_zone)
             print(html)
     print(f"done in {time.perf_counter() - started:.0f} s; results in {out}")
     diverged = [(name, row["trial"], row["failure"]) for name, rows in runs.items() for row in rows if row["status"] != "ok"]

@@ -26,7 +26,6 @@ lucky evaluation does not pick the weights.
 from __future__ import annotations
 
 import json
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -110,9 +109,11 @@ class AssemblyEvaluator:
         return trial_fitness(record, self.duration), not record.ok
 
 
-def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bool = False, log=print) -> dict:
+def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bool = False, log=print,
+                    command: str = "") -> dict:
     """Run the evolution; write checkpoint.json, fitness.csv, fitness.png, the chosen
-    genotype (assembly_weights.json) and run.json into `out_dir`. Returns run.json's data."""
+    genotype (assembly_weights.json) and run.json into `out_dir`, with `command` (the
+    command line that ran it) in the provenance. Returns run.json's data."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     config = settings.ga_config()
@@ -146,7 +147,6 @@ def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bo
     log(f"validation on {VALIDATION_TRIALS} fresh trials: {', '.join(f'{s:.3f}' for s in scores)}; chose candidate {best}")
     write_fitness_csv(history, out / "fitness.csv")
     plot_fitness(history, out / "fitness.png", title=f"Assembly module evolution (seed {settings.seed})")
-    command = "sbot-drake evolve-assembly " + " ".join(sys.argv[2:]) if len(sys.argv) > 1 else ""
     provenance = {
         "seed": settings.seed, "generations": settings.generations, "population": settings.population,
         "parents": settings.parents, "trials_per_genotype": settings.trials, "trial_duration_s": settings.duration,

@@ -16,7 +16,6 @@ from __future__ import annotations
 import csv
 import json
 import math
-import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -26,7 +25,7 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.evolution import trial_seeds
 from sbot_drake.experiment1.metrics import TrialMetrics, measure
-from sbot_drake.experiment1.setup import prey_in_target_zone, transport_scenario
+from sbot_drake.experiment1.setup import stop_in_target_zone, transport_scenario
 from sbot_drake.parallel import WorkerPool
 
 PATH_EVERY = 5  # control steps between saved prey-path rows (0.5 s)
@@ -76,7 +75,7 @@ class TransportWorker:
     def __call__(self, task) -> TrialResult:
         trial, seed = task
         runner = self.runner
-        record = runner.run(seed=seed, stop=lambda r, k: prey_in_target_zone(r.scene().prey_xy))
+        record = runner.run(seed=seed, stop=stop_in_target_zone)
         states = [s.controller.module_state(s.controller.GetMyContextFromRoot(runner.context))
                   for s in runner.simulation.sbots]
         blocked = sum(1 for s in states if s.connected_at >= 0 and s.pulling_since < 0)
@@ -87,18 +86,20 @@ class TransportWorker:
         return TrialResult(metrics, path, list(record.events))
 
 
-def run_trials(config: TransportConfig, out_dir: str | Path | None = None, progress=None) -> list[TrialResult]:
-    """Run the configuration's trials; write the files when `out_dir` is given.
-    `progress(done, total)` as trials finish."""
+def run_trials(config: TransportConfig, out_dir: str | Path | None = None, progress=None,
+               command: str = "") -> list[TrialResult]:
+    """Run the configuration's trials; write the files when `out_dir` is given (with
+    `command`, the command line that ran them). `progress(done, total)` as trials finish."""
     tasks = list(enumerate(config.seeds()))
     with WorkerPool(TransportWorker, config.workers, init_args=(config,)) as pool:
         results = pool.map(tasks, progress=progress)
     if out_dir is not None:
-        write_trials(config, results, out_dir)
+        write_trials(config, results, out_dir, command)
     return results
 
 
-def write_trials(config: TransportConfig, results: list[TrialResult], out_dir: str | Path) -> list[Path]:
+def write_trials(config: TransportConfig, results: list[TrialResult], out_dir: str | Path,
+                 command: str = "") -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     rows = [r.metrics.row() for r in results]
@@ -106,8 +107,7 @@ def write_trials(config: TransportConfig, results: list[TrialResult], out_dir: s
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    meta = {"config": asdict(config), "seeds": config.seeds(),
-            "command": " ".join(["sbot-drake"] + sys.argv[1:]) if sys.argv and "sbot-drake" in sys.argv[0] else "",
+    meta = {"config": asdict(config), "seeds": config.seeds(), "command": command,
             "written": time.strftime("%Y-%m-%d %H:%M:%S")}
     (out / "trials.json").write_text(json.dumps({**meta, "trials": [_json_row(r) for r in rows]}, indent=1) + "\n")
     for r in results:

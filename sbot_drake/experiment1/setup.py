@@ -58,3 +58,8 @@ def transport_scenario(
 def prey_in_target_zone(prey_xy) -> bool:
     """Has the prey's centre entered the target zone (Sec. 4.1)?"""
     return math.hypot(prey_xy[0] - params.BEACON_DISTANCE, prey_xy[1]) <= params.TARGET_ZONE_RADIUS
+
+
+def stop_in_target_zone(runner, step: int) -> bool:
+    """`TrialRunner.run`'s stop condition of an Experiment 1 trial: the prey has arrived."""
+    return prey_in_target_zone(runner.scene().prey_xy)
