@@ -113,7 +113,7 @@ def corridor_arena() -> Arena:
     return Arena(
         name="corridor",
         walls=_box(0.0, 0.0, length, width),
-        lights=(LightSource(length - params.WALL_THICKNESS / 2 - 0.01, width / 2),),
+        lights=(LightSource(length - params.WALL_THICKNESS / 2 - 0.01, width / 2, params.CORRIDOR_LIGHT_INTENSITY),),
         ground_size=(length, width),
         ground_centre=(length / 2, width / 2),
         default_temperature=1,

@@ -3,9 +3,10 @@
     sbot-drake simulate SCENARIO.yaml [--duration S] [--seed N] [--out DIR] [--html FILE]
                                       [--record traction,torques,...] [--no-noise]
     sbot-drake diagram [SCENARIO] [--out DIR]
-    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport]
+    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation]
     sbot-drake models [--out DIR]
     sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
+    sbot-drake evolve-ctrnn [...]  (sbot_drake/experiment2/commands.py)
 
 Exit status: 0 done, 1 the trial diverged (its log is saved all the same), 2 bad input
 (scenario, option values): then the message names the field or robot and nothing is written.
@@ -153,8 +154,9 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Speed, overhead over the bare plant and memory of realistic trials.")
     bench.add_argument("--quick", action="store_true", help="short version (under a minute)")
     bench.add_argument("--json", metavar="FILE", help="also write the results as JSON")
-    bench.add_argument("--suite", choices=("all", "core", "transport"), default="all",
-                       help="core: simulator cases and memory; transport: Experiment 1 trials; all (default)")
+    bench.add_argument("--suite", choices=("all", "core", "transport", "evaluation"), default="all",
+                       help="core: simulator cases and memory; transport: Experiment 1 trials; all (default); "
+                       "evaluation: Experiment 2's batched engine")
     bench.set_defaults(handler=_bench)
 
     models = commands.add_parser("models", help="rewrite models/sdf/ from sbot_drake/params.py",
@@ -165,6 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
     from sbot_drake.experiment1.commands import add_commands
 
     add_commands(commands)
+    from sbot_drake.experiment2.commands import add_commands as add_experiment2_commands
+
+    add_experiment2_commands(commands)
     return parser
 
 

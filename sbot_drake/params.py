@@ -159,6 +159,9 @@ CORRIDOR_WIDTH = 1.0  # m [paper]
 WALL_THICKNESS = 0.02  # m [choice]
 WALL_HEIGHT = 0.15  # m [choice] taller than an s-bot: walls block cameras and IR
 BEACON_INTENSITY = 1.0  # sensor units at 1 m [choice]: an s-bot 1 m away reads 1 (saturated)
+CORRIDOR_LIGHT_INTENSITY = 2.0  # sensor units at 1 m [choice] Exp. 2's bulbs: a front sensor
+#   at the start area (3.5 m away) reads 0.16, three times the noise's 0.05, so the bulbs are
+#   "perceived from anywhere within the corridor" (Sec. 5.1.1); saturated within 1.4 m
 BEACON_HEIGHT = 0.30  # m [choice] visual only
 
 # --- Experiment 1 controllers (Sec. 4.2) ----------------------------------------------------

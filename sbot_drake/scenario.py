@@ -40,6 +40,9 @@ PROFILES = {
 }
 
 
+NOISE_GENERATORS = ("philox", "counter")
+
+
 class ScenarioError(ValueError):
     """A scenario that cannot be simulated; the message names the field or robot."""
 
@@ -153,6 +156,9 @@ class Scenario:
     duration: float = 10.0
     seed: int = 0
     noise: bool = True
+    noise_generator: str = "philox"  # 'philox' (numpy, one generator per step: Experiment 1)
+    #   or 'counter' (a hash of seed, step, robot and channel: Experiment 2's batched engine
+    #   draws the same numbers; sbot_drake/kernels/noise.py)
     arena: str = "empty"
     prey: Optional[PreySpec] = None
     robots: List[RobotSpec] = field(default_factory=list)
@@ -295,6 +301,8 @@ def validate(scenario: Scenario, source: str = "<string>") -> None:
     """Checks a schema cannot express. Raises ScenarioError naming the field or robot."""
     if scenario.profile not in PROFILES:
         raise ScenarioError(f"{source}: profile: unknown profile {scenario.profile!r}; choose one of {', '.join(PROFILES)}")
+    if scenario.noise_generator not in NOISE_GENERATORS:
+        raise ScenarioError(f"{source}: noise_generator: unknown generator {scenario.noise_generator!r}; choose one of {', '.join(NOISE_GENERATORS)}")
     if scenario.arena not in ARENAS:
         raise ScenarioError(f"{source}: arena: unknown arena {scenario.arena!r}; choose one of {', '.join(ARENAS)}")
     check_duration(scenario.duration, f"{source}: duration")

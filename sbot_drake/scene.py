@@ -127,6 +127,8 @@ class Scene:
             so a step at which no sensor is read costs no draw.
         noise_enabled: whether sensors add noise.
         noise_seed: the trial's seed for the lazy draw.
+        counter_noise: draw with kernels.noise (a hash of seed, step, robot, channel;
+            Experiment 2) instead of draw_noise's Philox generator (Experiment 1).
 
     Results derived from the scene (its `circles`, every robot's camera view, proximity,
     light and sound readings) are kept in a private memo (`memo`), so the per-robot sensor
@@ -151,6 +153,7 @@ class Scene:
     noise: np.ndarray | None = None
     noise_enabled: bool = False
     noise_seed: int | None = None
+    counter_noise: bool = False
     _memo: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
@@ -161,7 +164,12 @@ class Scene:
         """(N, k) uniform draws in [-1, 1] of every robot for sensor `channel`; zeros if noise is off."""
         block = NOISE_SLICES[channel]
         if self.noise_enabled and self.noise is None and self.noise_seed is not None:
-            self.noise = draw_noise(self.noise_seed, self.step, self.num_robots)
+            if self.counter_noise:
+                from sbot_drake.kernels.noise import draw_counter_noise
+
+                self.noise = draw_counter_noise(self.noise_seed, self.step, self.num_robots, NOISE_WIDTH)
+            else:
+                self.noise = draw_noise(self.noise_seed, self.step, self.num_robots)
         if not self.noise_enabled or self.noise is None:
             return np.zeros((self.num_robots, block.stop - block.start))
         return self.noise[:, block]

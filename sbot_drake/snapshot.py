@@ -55,6 +55,7 @@ class SceneSnapshot(LeafSystem):
             lights=tuple(Light(np.array([l.x, l.y]), l.intensity) for l in arena.lights),
             zones=tuple(TemperatureZone(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in arena.zones),
             default_temperature=arena.default_temperature,
+            counter_noise=world.scenario.noise_generator == "counter",
         )
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._commands = [

@@ -186,8 +186,12 @@ def _add_ground(plant):
     return plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(), "ground", properties)
 
 
-def add_world(builder, scenario: Scenario) -> World:
-    """Add plant and scene graph for `scenario` to `builder`; returns handles (plant finalized)."""
+def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> World:
+    """Add plant and scene graph for `scenario` to `builder`; returns handles (plant finalized).
+
+    `sampled_outputs`: the plant's output ports report the results of its last step
+    (MultibodyPlantConfig.use_sampled_output_ports). The batched engine of Experiment 2
+    reads the turret joints' reaction forces (traction) that way, at no extra solve."""
     profile = scenario.model_profile
     config = MultibodyPlantConfig(
         time_step=scenario.time_step,
@@ -197,7 +201,7 @@ def add_world(builder, scenario: Scenario) -> World:
         # Simulator asks every leaf for witness functions: ~0.9 us per Python system per
         # plant step (experiments/idle_python_systems.py). Unsampled, the outputs the
         # sensors read at 10 Hz are computed from the current state when evaluated.
-        use_sampled_output_ports=False,
+        use_sampled_output_ports=sampled_outputs,
     )
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = Parser(plant)

@@ -89,6 +89,16 @@ class GAConfig:
                 f"({int(self.elitism)})) = {self.parents * per_parent}"
             )
 
+    @classmethod
+    def elitist(cls, population: int, parents: int, generations: int, seed: int) -> GAConfig:
+        """The paper's scheme at any size: the best `parents` are copied once and each makes
+        population / parents - 1 mutants (5% bit flips). ValueError unless parents divides
+        population."""
+        if population % parents:
+            raise ValueError(f"population ({population}) must be a multiple of parents ({parents})")
+        return cls(population=population, parents=parents, offspring_per_parent=population // parents - 1,
+                   elitism=True, mutation_rate=0.05, generations=generations, seed=seed)
+
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 

@@ -62,9 +62,7 @@ class EvolutionSettings:
     workers: int = 2
 
     def ga_config(self) -> GAConfig:
-        return GAConfig(population=self.population, parents=self.parents,
-                        offspring_per_parent=self.population // self.parents - 1, elitism=True,
-                        mutation_rate=0.05, generations=self.generations, seed=self.seed)
+        return GAConfig.elitist(self.population, self.parents, self.generations, self.seed)
 
 
 def trial_fitness(record, duration: float) -> float:

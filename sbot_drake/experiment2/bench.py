@@ -1,0 +1,128 @@
+"""Benchmark of the evaluation engine (`sbot-drake bench --suite evaluation [--quick]`).
+
+Cases (rows of the JSON list; times from one run on this machine, CPU time of this process
+unless the case says wall):
+  a_batched         trial-seconds per CPU-second of K-scene batches (3 s-bots, fast profile,
+                    Experiment 2's sensors and a CTRNN with random genotypes), beside
+  a_bare_plant      the same K scenes' plants alone, fixed servo set-points (the baseline)
+  b_single          one trial alone (K = 1): real-time factor
+  c_generation      one Experiment 2 generation (population x 5 trials x 60 s), wall time,
+                    with 1 and 2 process workers (--quick: 20 genotypes)
+  e_cost_per_robot  CPU microseconds per robot-step for K = 1, 4, 16, 64
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from sbot_drake.experiment2 import corridor
+from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
+
+CYCLE_S = 0.1
+
+
+def _tasks(count: int, cycles: int = corridor.CYCLES, seed: int = 0):
+    from sbot_drake.experiment2.engine import TrialTask
+
+    rng = np.random.default_rng(seed)
+    return [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=1000 + k, cycles=cycles) for k in range(count)]
+
+
+def _row(case, robots, scenes, workers, sim_s, wall_s, cpu_s, **extra) -> dict:
+    return {"case": case, "robots": robots, "scenes": scenes, "workers": workers, "sim_s": sim_s, "wall_s": round(wall_s, 3),
+            "cpu_s": round(cpu_s, 3), "trial_s_per_cpu_s": round(sim_s / cpu_s, 1) if cpu_s else None,
+            "realtime_factor": round(sim_s / wall_s, 1) if wall_s else None, **extra}
+
+
+def batched(scenes: int, trials: int, cycles: int = corridor.CYCLES, case: str = "a_batched") -> dict:
+    from sbot_drake.experiment2.engine import BatchedCorridor
+
+    engine = BatchedCorridor(scenes)
+    tasks = _tasks(trials, cycles)
+    engine.run(tasks[:1])  # compile the kernels, warm the caches
+    wall, cpu = time.perf_counter(), time.process_time()
+    engine.run(tasks)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    sim_s = trials * cycles * CYCLE_S
+    return _row(case, corridor.ROBOTS, scenes, 1, sim_s, wall, cpu,
+                us_per_robot_step=round(cpu / (trials * cycles * corridor.ROBOTS) * 1e6, 1))
+
+
+def bare_plant(scenes: int, cycles: int = corridor.CYCLES) -> dict:
+    """The same K plants with constant set-points (every s-bot driving a slow arc)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantVectorSource
+
+    from sbot_drake.world import add_world, place_bodies, prepare_context
+
+    builder = DiagramBuilder()
+    worlds = []
+    scenario = corridor.corridor_scenario()
+    for s in range(scenes):
+        world = add_world(builder, scenario, sampled_outputs=True)
+        world.plant.set_name(f"scene{s}/plant")
+        world.scene_graph.set_name(f"scene{s}/scene_graph")
+        worlds.append(world)
+        for robot in world.robots:
+            source = builder.AddSystem(ConstantVectorSource(np.array([0, 0, 0, 0, 0, 0.05, 0.0, 0.5])))
+            builder.Connect(source.get_output_port(0), world.plant.get_desired_state_input_port(robot.instance))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    setup = corridor.draw_trial(3)
+    for world in worlds:
+        prepare_context(world, context)
+        place_bodies(world, context, setup.poses)
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    wall, cpu = time.perf_counter(), time.process_time()
+    for j in range(cycles):
+        simulator.AdvanceTo((j + 0.5) * CYCLE_S)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    return _row("a_bare_plant", corridor.ROBOTS, scenes, 1, scenes * cycles * CYCLE_S, wall, cpu)
+
+
+def generation(workers: int, population: int) -> dict:
+    from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
+
+    rng = np.random.default_rng(5)
+    genotypes = [ENCODING.random(rng) for _ in range(population)]
+    with make_evaluator("process", EvaluationSettings(run_seed=1), workers) as evaluator:
+        evaluator.evaluate(genotypes[:workers], 0)  # start the workers and compile
+        wall, cpu = time.perf_counter(), time.process_time()
+        evaluator.evaluate(genotypes, 1)
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    return _row("c_generation", corridor.ROBOTS, 16, workers, population * 5 * corridor.CYCLES * CYCLE_S, wall, cpu,
+                population=population, note="cpu_s is the parent's only; wall_s is the figure")
+
+
+def run(quick: bool = False, log=print) -> list[dict]:
+    rows = []
+    best_k = 16
+    log("bench: a_batched, a_bare_plant")
+    rows.append(batched(best_k, best_k if quick else 2 * best_k))
+    rows.append(bare_plant(best_k, 100 if quick else corridor.CYCLES))
+    log("bench: b_single")
+    rows.append(batched(1, 1 if quick else 3, case="b_single"))
+    log("bench: e_cost_per_robot")
+    for k in (1, 4, 16, 64):
+        rows.append(batched(k, k, cycles=100 if quick else 300, case="e_cost_per_robot"))
+    log("bench: c_generation")
+    for workers in (1, 2):
+        rows.append(generation(workers, 20 if quick else 100))
+    return rows
+
+
+def report(rows: list[dict]) -> str:
+    lines = ["case              K   workers  sim_s    wall_s   cpu_s   trial-s/cpu-s  realtime  us/robot-step"]
+    for r in rows:
+        lines.append(f"{r['case']:<17} {r['scenes']:>3} {r['workers']:>5} {r['sim_s']:>9.0f} {r['wall_s']:>8.2f} {r['cpu_s']:>8.2f} "
+                     f"{r['trial_s_per_cpu_s'] or 0:>10.0f} {r['realtime_factor'] or 0:>10.0f} {r.get('us_per_robot_step', ''):>10}")
+    gens = {r["workers"]: r["wall_s"] for r in rows if r["case"] == "c_generation"}
+    if 1 in gens and 2 in gens:
+        lines.append(f"generation: 2 workers {gens[1] / gens[2]:.2f}x faster than 1")
+    costs = {r["scenes"]: r["us_per_robot_step"] for r in rows if r["case"] == "e_cost_per_robot"}
+    if 4 in costs and 64 in costs:
+        lines.append(f"cost per robot-step at K = 64: {costs[64] / costs[4]:.2f}x that at K = 4")
+    return "\n".join(lines)

@@ -1,0 +1,69 @@
+"""Experiment 2's sub-commands of `sbot-drake`.
+
+    sbot-drake evolve-ctrnn --seed N [--generations 1000] [--backend serial|process|ray]
+                            [--workers K] [--scenes S] [--address HOST:PORT] --out DIR
+                            [--resume] [--runs R] [--population 100 --parents 20
+                            --trials 5 --cycles 600]
+
+Exit status: 0 done; 2 bad input (an option value, a run folder that exists without
+--resume, a corrupt or mismatched checkpoint): the message names it, nothing is written.
+One progress line per generation goes to stderr.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from sbot_drake.experiment1.commands import OptionError, _command_line, _positive
+
+
+def _evolve_ctrnn(args) -> int:
+    from sbot_drake.experiment2.evaluation import BACKENDS
+    from sbot_drake.experiment2.evolve import EvolutionSettings, evolve_ctrnn, evolve_many
+    from sbot_drake.scenario import check_seed
+
+    check_seed(args.seed, "--seed")
+    for name in ("generations", "population", "parents", "trials", "cycles", "workers", "scenes", "runs"):
+        _positive(f"--{name}", getattr(args, name))
+    if args.backend not in BACKENDS:
+        raise OptionError(f"--backend: unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}")
+    if args.population % args.parents:
+        raise OptionError(f"--population ({args.population}) must be a multiple of --parents ({args.parents})")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise OptionError(f"--out: {out} exists and is not a folder")
+    settings = EvolutionSettings(seed=args.seed, generations=args.generations, population=args.population,
+                                 parents=args.parents, trials=args.trials, cycles=args.cycles)
+    settings.ga_config()
+    options = dict(backend=args.backend, workers=args.workers, scenes=args.scenes, address=args.address,
+                   resume=args.resume, command=_command_line(), log=lambda line, **_: print(line, file=sys.stderr, flush=True))
+    print(f"Experiment 2 evolution: seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
+          f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
+          f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
+    if args.runs > 1:
+        evolve_many(settings, args.runs, out, **options)
+        print(out)
+    else:
+        result = evolve_ctrnn(settings, out, **options)
+        print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / 'best_genotype.json'}")
+    return 0
+
+
+def add_commands(commands) -> None:
+    evolve = commands.add_parser(
+        "evolve-ctrnn", help="evolve Experiment 2's CTRNN (Sec. 5.1.2)",
+        description="Evolve the 14-neuron CTRNN of Experiment 2 with the paper's GA; checkpoints every generation.")
+    evolve.add_argument("--seed", type=int, required=True, metavar="N", help="run seed (with --runs R: seeds N..N+R-1)")
+    evolve.add_argument("--generations", type=int, default=1000, metavar="G")
+    evolve.add_argument("--backend", default="process", metavar="NAME", help="serial, process (default) or ray")
+    evolve.add_argument("--workers", type=int, default=2, metavar="K", help="worker processes or Ray actors (default 2)")
+    evolve.add_argument("--scenes", type=int, default=16, metavar="S", help="scenes per engine (speed only; default 16)")
+    evolve.add_argument("--address", metavar="HOST:PORT", help="Ray cluster address (--backend ray; default: a local Ray)")
+    evolve.add_argument("--out", required=True, metavar="DIR", help="run folder (with --runs: one run{seed}/ per run)")
+    evolve.add_argument("--resume", action="store_true", help="continue the run(s) in --out from the last checkpoint")
+    evolve.add_argument("--runs", type=int, default=1, metavar="R", help="independent runs, one after another (default 1)")
+    evolve.add_argument("--population", type=int, default=100, metavar="P")
+    evolve.add_argument("--parents", type=int, default=20, metavar="M")
+    evolve.add_argument("--trials", type=int, default=5, metavar="T")
+    evolve.add_argument("--cycles", type=int, default=600, metavar="C", help="0.1 s cycles per trial (default 600)")
+    evolve.set_defaults(handler=_evolve_ctrnn)

@@ -1,0 +1,326 @@
+"""The batched engine: K independent corridor scenes in one diagram, one fleet system for
+all their s-bots, trials streamed through the scenes until a list of trials is done.
+
+Diagram: per scene s its own MultibodyPlant + SceneGraph (`scene{s}/plant`, the corridor,
+its walls, its three s-bots, fast profile, sampled output ports), one `fleet/ctrnn`
+(experiment2/fleet.py) computing every robot in one compiled call, and one C++
+demultiplexer feeding the fleet's set-points to every s-bot's servos. Because every scene
+has its own plant, a trial's result does not depend on which other trials share the batch
+or which slot it runs in: it is bit-identical to the same trial run alone (K = 1; tested).
+
+Each control cycle the engine (1) ends the trials that reached their cycle count or
+diverged and refills their scenes with the next trials, (2) copies the fleet's weld
+requests into the plants (constraint status, jaw pose, collision filters:
+actuators/gripper.Welds) and its turret modes into the bearings' locks, and (3) advances
+the simulator half a period past the next control instant, so that every call handles
+exactly one cycle's events whatever the floating-point rounding of k * 0.1.
+
+A trial that diverges (state not finite, a body faster than params.MAX_SPEED, penetration
+deeper than params.max_penetration, checked every cycle for the first two and every 10
+cycles and at the end for the last) ends with status "diverged", fitness 0 and the reason;
+if the solver fails, the trials in flight are rerun one at a time to find the culprit.
+"""
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer
+
+from sbot_drake import params
+from sbot_drake.actuators.gripper import Welds
+from sbot_drake.experiment2 import corridor
+from sbot_drake.experiment2.fitness import phototaxis, trial_fitness
+from sbot_drake.experiment2.fleet import DESIRED, CtrnnFleet, neutral_genotype
+from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
+from sbot_drake.world import add_world, place_bodies, prepare_context
+
+PENETRATION_CHECK_CYCLES = 10
+# Bumped whenever a change to the engine, the fleet's kernels or the s-bot model changes
+# trial results: a run's checkpoints were made with one version and resume only with it.
+ENGINE_VERSION = 1
+
+
+@dataclass(frozen=True)
+class TrialTask:
+    """One trial: the network (225 parameters), the seed (placement, x_Gamma, noise),
+    cycles to run, temperature areas [(x_from, x_to, T)] (None: the seed's corridor: high,
+    then low from x_Gamma), whether to keep a per-cycle trace, a label for the caller, and
+    optionally fixed start poses (tests, post-evaluations)."""
+
+    genotype: np.ndarray
+    seed: int
+    cycles: int = corridor.CYCLES
+    zones: tuple | None = None
+    record: bool = False
+    label: object = None
+    poses: np.ndarray | None = None  # (N, 3) start poses [x, y, yaw] (m, rad) instead of the seed's
+
+
+@dataclass
+class TrialOutcome:
+    """The result of one trial: Eq. 4's fitness and its factors, positions along the
+    corridor (m), status ('ok' or 'diverged') and, if asked, a trace per cycle k = 0..C:
+    x, y (m) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
+    during the cycle before; speaker, inputs (N1..N10), rates (firing rates) decided at
+    cycle k; gamma the temperature at cycle k."""
+
+    seed: int
+    label: object
+    fitness: float
+    d: np.ndarray
+    e: np.ndarray
+    c: int
+    x_i: np.ndarray
+    x_f: np.ndarray
+    x_gamma: float
+    status: str = "ok"
+    failure: str = ""
+    trace: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        return {"seed": self.seed, "fitness": self.fitness, "d": self.d.tolist(), "e": self.e.tolist(), "c": self.c,
+                "x_i": self.x_i.tolist(), "x_f": self.x_f.tolist(), "x_gamma": self.x_gamma, "status": self.status,
+                "failure": self.failure}
+
+
+class _Slot:
+    """What one scene is running: its task, setup and trace."""
+
+    def __init__(self, index: int, task: TrialTask, setup: corridor.TrialSetup):
+        self.index, self.task, self.setup = index, task, setup
+        self.trace = {key: [] for key in ("x", "y", "e", "grips", "free", "speaker", "gamma", "inputs", "rates")} if task.record else None
+
+
+class BatchedCorridor:
+    """K corridor scenes in one diagram (module docstring); `run(tasks)` -> outcomes in order."""
+
+    def __init__(self, scenes: int = 16, robots: int = corridor.ROBOTS):
+        if scenes < 1:
+            raise ValueError(f"scenes must be >= 1, not {scenes}")
+        self.K, self.n = scenes, robots
+        scenario = corridor.corridor_scenario(robots=robots)
+        builder = DiagramBuilder()
+        self.worlds = []
+        for s in range(scenes):
+            world = add_world(builder, scenario, sampled_outputs=True)
+            world.plant.set_name(f"scene{s}/plant")
+            world.scene_graph.set_name(f"scene{s}/scene_graph")
+            self.worlds.append(world)
+        self.fleet = builder.AddSystem(CtrnnFleet(self.worlds, robots))
+        self.fleet.set_name("fleet/ctrnn")
+        for s, world in enumerate(self.worlds):
+            plant = world.plant
+            builder.Connect(plant.get_state_output_port(), self.fleet.GetInputPort(f"scene{s}_state"))
+            builder.Connect(plant.get_reaction_forces_output_port(), self.fleet.GetInputPort(f"scene{s}_reaction_forces"))
+        demux = builder.AddSystem(Demultiplexer(scenes * robots * DESIRED, DESIRED))
+        demux.set_name("fleet/setpoints")
+        builder.Connect(self.fleet.GetOutputPort("desired_state"), demux.get_input_port(0))
+        for s, world in enumerate(self.worlds):
+            for i, robot in enumerate(world.robots):
+                builder.Connect(demux.get_output_port(s * robots + i), world.plant.get_desired_state_input_port(robot.instance))
+        self.diagram = builder.Build()
+        self.diagram.set_name(f"batched_corridor_{scenes}")
+        self.context = self.diagram.CreateDefaultContext()
+        self._idle = corridor.draw_trial(0, robots)
+        for world in self.worlds:
+            prepare_context(world, self.context)
+            place_bodies(world, self.context, self._idle.poses)
+        self.template = self.context.Clone()
+        self._plant_templates = [w.plant.GetMyContextFromRoot(self.template) for w in self.worlds]
+        self.fleet_context = self.fleet.GetMyMutableContextFromRoot(self.context)
+        self.simulator = Simulator(self.diagram, self.context)
+        self.welds = [Welds(world) for world in self.worlds]
+        self._applied = np.full(scenes * robots, NO_TARGET, dtype=np.int64)
+        self._free = np.zeros(scenes * robots, dtype=bool)
+        self.cycles_run = 0  # scene-cycles simulated (for throughput figures)
+
+    # --- scenes ------------------------------------------------------------------------
+    def _release_all(self, s: int) -> None:
+        n = self.n
+        for i in range(n):
+            r = s * n + i
+            if self._applied[r] != NO_TARGET:
+                self.welds[s].release(self.context, i, int(self._applied[r]) - s * n)
+                self._applied[r] = NO_TARGET
+
+    def _load(self, s: int, task: TrialTask | None) -> _Slot | None:
+        """Reset scene s and start `task` in it (None: park it, idle)."""
+        self._release_all(s)
+        world = self.worlds[s]
+        plant_context = world.plant.GetMyMutableContextFromRoot(self.context)
+        plant_context.SetStateAndParametersFrom(self._plant_templates[s])
+        self._free[s * self.n:(s + 1) * self.n] = False
+        if task is None:
+            place_bodies(world, self.context, self._idle.poses)
+            self.fleet.set_scene(self.fleet_context, s, neutral_genotype(), 0, False, ())
+            return None
+        setup = corridor.draw_trial(task.seed, self.n)
+        if task.poses is not None:
+            setup = corridor.TrialSetup(setup.seed, np.asarray(task.poses, dtype=float).reshape(self.n, 3), setup.x_gamma)
+        place_bodies(world, self.context, setup.poses)
+        areas = setup.zones() if task.zones is None else task.zones
+        zones = [(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in areas]
+        genotype = np.asarray(task.genotype, dtype=float)
+        if genotype.shape != (len(neutral_genotype()),):
+            raise ValueError(f"a trial's network needs {len(neutral_genotype())} parameters, not {genotype.size}")
+        self.fleet.set_scene(self.fleet_context, s, genotype, task.seed, True, zones)
+        return _Slot(s, task, setup)
+
+    def _apply(self, cycle, active: list) -> None:
+        """Welds and turret modes of the active scenes as the fleet requests them."""
+        n = self.n
+        for slot in active:
+            s = slot.index
+            rows = slice(s * n, (s + 1) * n)
+            requested = cycle.grips_next[rows]
+            changed = np.flatnonzero(requested != self._applied[rows])
+            for i in changed:
+                r = s * n + i
+                if self._applied[r] != NO_TARGET:
+                    self.welds[s].release(self.context, int(i), int(self._applied[r]) - s * n)
+                if requested[i] != NO_TARGET:
+                    self.welds[s].connect(self.context, int(i), int(requested[i]) - s * n)
+                self._applied[r] = requested[i]
+            flips = np.flatnonzero(cycle.free[rows] != self._free[rows])
+            if len(flips):
+                plant_context = self.worlds[s].plant.GetMyMutableContextFromRoot(self.context)
+                for i in flips:
+                    joint = self.worlds[s].robots[i].turret_release
+                    joint.Unlock(plant_context) if cycle.free[s * n + i] else joint.Lock(plant_context)
+                self._free[rows] = cycle.free[rows]
+
+    def _unsound_robots(self, cycle) -> np.ndarray:
+        """(R,) why each robot's state is unsound ('' if sound): not finite, or too fast."""
+        finite = np.isfinite(cycle.pose).all(axis=1) & np.isfinite(cycle.velocity_xy).all(axis=1)
+        speed = np.hypot(cycle.velocity_xy[:, 0], cycle.velocity_xy[:, 1])
+        reasons = np.full(len(speed), "", dtype=object)
+        fast = finite & (speed > params.MAX_SPEED)
+        for r in np.flatnonzero(fast):
+            reasons[r] = f"sbot{r % self.n} moves at {speed[r]:.2f} m/s > {params.MAX_SPEED} m/s"
+        reasons[~finite] = "state is not finite"
+        return reasons
+
+    def _divergence(self, slot: _Slot, unsound, step: int, final: bool) -> str:
+        n, s = self.n, slot.index
+        bad = [reason for reason in unsound[s * n:(s + 1) * n] if reason]
+        if bad:
+            return f"{bad[0]} at cycle {step}"
+        if final or step % PENETRATION_CHECK_CYCLES == 0:
+            plant = self.worlds[s].plant
+            query = plant.get_geometry_query_input_port().Eval(plant.GetMyContextFromRoot(self.context))
+            depths = [pair.depth for pair in query.ComputePointPairPenetration()]
+            limit = params.max_penetration(plant.time_step())
+            if depths and max(depths) > limit:
+                return f"penetration {max(depths) * 1000:.1f} mm > {limit * 1000:.0f} mm at cycle {step}"
+        return ""
+
+    def _finish(self, slot: _Slot, cycle, failure: str) -> TrialOutcome:
+        n, s = self.n, slot.index
+        rows = slice(s * n, (s + 1) * n)
+        state = self.fleet.read_state(self.fleet_context)
+        x_i = slot.setup.poses[:, 0].copy()
+        x_f = cycle.pose[rows, 0].copy()
+        e = state["e"][rows].copy()
+        d = phototaxis(x_i, x_f, slot.setup.x_gamma, corridor.X_M)
+        c = int(largest_swarmbot(self._applied, s * n, n))
+        fitness = 0.0 if failure else trial_fitness(d, e, c)
+        trace = {}
+        if slot.trace is not None:
+            trace = {key: np.array(values) for key, values in slot.trace.items()}
+        return TrialOutcome(slot.task.seed, slot.task.label, fitness, d, e, c, x_i, x_f, slot.setup.x_gamma,
+                            "diverged" if failure else "ok", failure, trace)
+
+    def _record(self, slot: _Slot, cycle, state) -> None:
+        n, s = self.n, slot.index
+        rows = slice(s * n, (s + 1) * n)
+        trace = slot.trace
+        trace["x"].append(cycle.pose[rows, 0].copy())
+        trace["y"].append(cycle.pose[rows, 1].copy())
+        trace["e"].append(state["e"][rows].copy())
+        applied = self._applied[rows]
+        trace["grips"].append(np.where(applied == NO_TARGET, NO_TARGET, applied - s * n))
+        trace["free"].append(self._free[rows].copy())
+        trace["speaker"].append(cycle.speaker_next[rows].copy())
+        trace["gamma"].append(cycle.gamma[rows].copy())
+        trace["inputs"].append(cycle.inputs[rows].copy())
+        trace["rates"].append(cycle.rates[rows].copy())
+
+    # --- running -----------------------------------------------------------------------
+    def run(self, tasks: list[TrialTask], progress=None) -> list[TrialOutcome]:
+        """Run every task; outcomes in task order. `progress(done, total)` after each trial."""
+        tasks = list(tasks)
+        outcomes: list[TrialOutcome | None] = [None] * len(tasks)
+        pending = deque(range(len(tasks)))
+        self.context.SetTimeStateAndParametersFrom(self.template)
+        for welds in self.welds:
+            welds.reset()
+        self._applied[:] = NO_TARGET
+        self._free[:] = False
+        slots: list[_Slot | None] = [None] * self.K
+        owner = [None] * self.K
+        for s in range(self.K):
+            index = pending.popleft() if pending else None
+            slots[s] = self._load(s, None if index is None else tasks[index])
+            owner[s] = index
+        self.simulator.Initialize()
+        period = params.CONTROL_PERIOD
+        j = 0
+        done = 0
+        while any(slot is not None for slot in slots):
+            cycle = self.fleet.cycle(self.fleet_context)
+            steps = self.fleet.read_state(self.fleet_context)["steps"]
+            refilled = False
+            unsound = self._unsound_robots(cycle)
+            for s, slot in enumerate(slots):
+                if slot is None:
+                    continue
+                step = int(steps[s])
+                final = step >= slot.task.cycles
+                failure = self._divergence(slot, unsound, step, final)
+                if slot.trace is not None and not failure:
+                    self._record(slot, cycle, self.fleet.read_state(self.fleet_context))
+                if final or failure:
+                    outcomes[owner[s]] = self._finish(slot, cycle, failure)
+                    done += 1
+                    if progress is not None:
+                        progress(done, len(tasks))
+                    index = pending.popleft() if pending else None
+                    slots[s] = self._load(s, None if index is None else tasks[index])
+                    owner[s] = index
+                    refilled = True
+            active = [slot for slot in slots if slot is not None]
+            if not active:
+                break
+            if refilled:
+                cycle = self.fleet.cycle(self.fleet_context)
+            self._apply(cycle, active)
+            try:
+                self.simulator.AdvanceTo((j + 0.5) * period)
+            except RuntimeError as error:
+                return self._after_solver_failure(tasks, outcomes, owner, pending, str(error), progress)
+            j += 1
+            self.cycles_run += len(active)
+        return outcomes
+
+    def _after_solver_failure(self, tasks, outcomes, owner, pending, message, progress):
+        """The solver failed with several trials in flight: rerun each alone to find which."""
+        in_flight = [index for index in owner if index is not None]
+        if len(in_flight) == 1 and not pending:
+            index = in_flight[0]
+            task = tasks[index]
+            setup = corridor.draw_trial(task.seed, self.n)
+            nan = np.full(self.n, math.nan)
+            outcomes[index] = TrialOutcome(task.seed, task.label, 0.0, nan, nan, 0, setup.poses[:, 0], nan, setup.x_gamma,
+                                           "diverged", f"solver failed: {message.splitlines()[0] if message else ''}")
+            return outcomes
+        for index in in_flight:
+            outcomes[index] = self.run([tasks[index]])[0]
+        rest = list(pending)
+        for index, outcome in zip(rest, self.run([tasks[k] for k in rest]) if rest else []):
+            outcomes[index] = outcome
+        return outcomes

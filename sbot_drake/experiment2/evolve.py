@@ -1,0 +1,152 @@
+"""`sbot-drake evolve-ctrnn`: the evolution of Experiment 2 (Sec. 5.1.2).
+
+The project's generational GA (sbot_drake.evolution.ga) with the paper's settings by
+default: 100 random genotypes of 1800 bits; each generation the best 20 are copied once
+(elitism) and each makes 4 mutants with 5% bit flips; no recombination; 1000 generations;
+each genotype's clones drive the three s-bots of 5 trials of 600 cycles whose seeds derive
+from (run seed, generation). A run lives in one folder:
+
+    run.json          the settings (checked on --resume) and the command line
+    checkpoint.json   the GA's state after the last finished generation (atomic writes)
+    fitness.csv       best, mean, worst per generation       fitness.png  Fig. 12
+    generations.csv   per generation: diverged trials, evaluations/s, wall time
+    best_genotype.json  the best genotype so far, with its provenance
+
+Killed at any moment, a run loses at most the generation in progress; `--resume` continues
+it and ends bit-identical to a run that never stopped.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+from sbot_drake.evolution import GAConfig, GeneticAlgorithm, save_genotype
+from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text
+from sbot_drake.evolution.history import write_fitness_csv
+from sbot_drake.experiment2.engine import ENGINE_VERSION
+from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
+from sbot_drake.experiment2.figures import plot_fig12
+from sbot_drake.experiment2.genotype import ENCODING
+
+
+@dataclass(frozen=True)
+class EvolutionSettings:
+    """One run: the GA (paper's defaults) and the evaluation."""
+
+    seed: int = 0
+    generations: int = 1000
+    population: int = 100
+    parents: int = 20
+    trials: int = 5
+    cycles: int = 600
+
+    def ga_config(self) -> GAConfig:
+        return GAConfig.elitist(self.population, self.parents, self.generations, self.seed)
+
+    def evaluation(self, scenes: int) -> EvaluationSettings:
+        return EvaluationSettings(run_seed=self.seed, trials=self.trials, cycles=self.cycles, scenes=scenes)
+
+
+# Settings that define a run's results; `generations` may grow on --resume (an extension).
+_DEFINING = ("seed", "population", "parents", "trials", "cycles")
+
+
+def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> None:
+    path = out / "run.json"
+    if not resume:
+        if (out / "checkpoint.json").exists() or path.exists():
+            raise CheckpointError(f"{out}: a run already exists here; pass --resume to continue it, or choose another --out")
+        return
+    if not path.exists():
+        raise CheckpointError(f"{path}: no run to resume (missing run.json)")
+    try:
+        saved = json.loads(path.read_text())["settings"]
+    except (ValueError, KeyError, TypeError) as error:
+        raise CheckpointError(f"{path}: not a run file ({error})") from None
+    different = [f"{k}: run has {saved.get(k)!r}, asked {getattr(settings, k)!r}" for k in _DEFINING if saved.get(k) != getattr(settings, k)]
+    engine = json.loads(path.read_text()).get("engine_version")
+    if engine != ENGINE_VERSION:
+        different.append(f"engine_version: run made with {engine!r}, this code is {ENGINE_VERSION} (results would differ)")
+    if different:
+        raise CheckpointError(f"{path}: cannot resume with other settings ({'; '.join(different)})")
+
+
+def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process", workers: int = 2, scenes: int = 16,
+                 address: str | None = None, resume: bool = False, log=print, command: str = "") -> dict:
+    """Run (or resume) one evolution into `out_dir`; returns the run's summary."""
+    out = Path(out_dir)
+    config = settings.ga_config()
+    _check_run_file(out, settings, resume)
+    out.mkdir(parents=True, exist_ok=True)
+    checkpoint = out / "checkpoint.json"
+    if resume and not checkpoint.exists():
+        resume = False  # run.json written, killed before generation 0 finished: start over
+    run_data = {"settings": asdict(settings), "engine_version": ENGINE_VERSION, "backend": backend, "workers": workers, "scenes": scenes, "command": command}
+    atomic_write_text(out / "run.json", json.dumps(run_data, indent=2) + "\n")
+    rows_path = out / "generations.csv"
+    if not resume or not rows_path.exists():
+        atomic_write_text(rows_path, "generation,best,mean,worst,diverged_trials,evaluations_per_s,wall_s\n")
+    started = time.perf_counter()
+    first_generation = [None]
+    last = {}
+
+    with make_evaluator(backend, settings.evaluation(scenes), workers, address) as evaluator:
+
+        def evaluate(genotypes, generation):
+            t0 = time.perf_counter()
+            evaluation = evaluator.evaluate(genotypes, generation)
+            last.update(diverged=evaluation.diverged, wall=time.perf_counter() - t0, count=len(genotypes) * settings.trials)
+            if evaluation.diverged:
+                log(f"generation {generation}: {evaluation.diverged} trial(s) diverged (fitness 0): "
+                    + "; ".join(o["failure"] for row in evaluation.outcomes for o in row if o["status"] != "ok")[:300])
+            return list(evaluation.fitness)
+
+        def progress(stats):
+            if first_generation[0] is None:
+                first_generation[0] = stats.generation
+            rate = last["count"] / last["wall"]
+            done = stats.generation - first_generation[0] + 1
+            elapsed = time.perf_counter() - started
+            remaining = (settings.generations - stats.generation - 1) * elapsed / done
+            with open(rows_path, "a", newline="") as stream:
+                csv.writer(stream).writerow([stats.generation, f"{stats.best:.6f}", f"{stats.mean:.6f}", f"{stats.worst:.6f}",
+                                             last["diverged"], f"{rate:.2f}", f"{last['wall']:.2f}"])
+            log(f"run {settings.seed} generation {stats.generation + 1}/{settings.generations}: best {stats.best:.4f} "
+                f"mean {stats.mean:.4f} (best ever {stats.best_ever:.4f}), {rate:.1f} trials/s, "
+                f"{last['wall']:.1f} s, ETA {remaining / 3600:.1f} h", flush=True)
+
+        ga = GeneticAlgorithm(ENCODING, config, evaluate)
+        history = ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
+    write_fitness_csv(history, out / "fitness.csv")
+    plot_fig12(history, out / "fitness.png", title=f"Experiment 2, run {settings.seed}")
+    provenance = {"run_seed": settings.seed, "generation": history.best_generation, "fitness": history.best_fitness,
+                  "generations_run": history.num_generations, **asdict(settings), "profile": "fast", "command": command}
+    save_genotype(out / "best_genotype.json", ENCODING, history.best_genotype, provenance)
+    return provenance
+
+
+def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, **options) -> list[dict]:
+    """`runs` runs with seeds seed..seed+runs-1 in out_dir/run{seed}, one after another;
+    with resume=True, finished runs are skipped and unfinished ones continued."""
+    results = []
+    for k in range(runs):
+        seed = settings.seed + k
+        run_dir = Path(out_dir) / f"run{seed}"
+        one = EvolutionSettings(**{**asdict(settings), "seed": seed})
+        resume = options.get("resume", False) and (run_dir / "run.json").exists()
+        if resume and _finished(run_dir, one):
+            log(f"run {seed}: finished, skipped")
+            continue
+        results.append(evolve_ctrnn(one, run_dir, log=log, **{**options, "resume": resume}))
+    return results
+
+
+def _finished(run_dir: Path, settings: EvolutionSettings) -> bool:
+    try:
+        data = json.loads((run_dir / "checkpoint.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return int(data.get("generation", -1)) + 1 >= settings.generations

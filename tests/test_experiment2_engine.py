@@ -1,0 +1,91 @@
+"""The batched engine of Experiment 2 in the physics: batched equals alone, the gripper
+connects and releases from the network's output, turret modes, strength stops the wheels."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sbot_drake import params
+from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
+from sbot_drake.experiment2.genotype import ENCODING, GRIPPER, LEFT_WHEEL, RIGHT_WHEEL, SPEAKER, CtrnnParameters, decode_genotype
+from sbot_drake.kernels.ctrnn import NEURONS
+
+N = NEURONS
+GAP = 0.010  # m between a gripper's body edge and the ring in front of it
+
+
+def network(bias=None, weights=None, tau=0.1, gain=1.0) -> np.ndarray:
+    b = np.zeros(N) if bias is None else np.asarray(bias, float)
+    w = np.zeros((N, N)) if weights is None else weights
+    return CtrnnParameters(w, np.full(N, tau), b, gain).flat()
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return BatchedCorridor(scenes=3)
+
+
+def test_batched_trials_equal_trials_alone(engine):
+    rng = np.random.default_rng(11)
+    tasks = [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=40 + k, cycles=60 + 10 * k) for k in range(5)]
+    together = engine.run(tasks)  # 5 trials through 3 slots: refills, different slots
+    alone = BatchedCorridor(scenes=1)
+    for task, outcome in zip(tasks, together):
+        single = alone.run([task])[0]
+        assert single.fitness == outcome.fitness
+        np.testing.assert_array_equal(single.x_f, outcome.x_f)
+        np.testing.assert_array_equal(single.e, outcome.e)
+        assert outcome.status == "ok"
+
+
+def test_gripper_connects_and_releases_from_the_network(engine):
+    # robot 0 faces robot 1's ring 10 mm ahead; its gripper neuron inhibits itself and
+    # alternates: open at cycle 0, close (connect) at 1, open (release) at 2, ...
+    bias = np.full(N, -2.0)
+    bias[GRIPPER] = 2.0
+    w = np.zeros((N, N))
+    w[GRIPPER, GRIPPER] = -6.0
+    d = 2 * params.SBOT_RADIUS + GAP
+    poses = [[1.0, 0.5, 0.0], [1.0 + d, 0.5, 0.0], [0.3, 0.2, 0.0]]
+    task = TrialTask(network(bias, w), seed=1, cycles=6, zones=(), record=True, poses=np.array(poses))
+    outcome = engine.run([task])[0]
+    grips = outcome.trace["grips"]  # welds in force during the cycle before
+    assert grips[1, 0] == -1 and grips[2, 0] == 1 and grips[3, 0] == -1 and grips[4, 0] == 1
+    free = outcome.trace["free"]
+    assert free[2, 0] and free[2, 1] and not free[2, 2]  # gripper and gripped turn freely
+    assert not free[3, 0]
+
+
+def test_connected_pair_moves_as_one_and_counts_as_swarmbot(engine):
+    bias = np.full(N, -3.0)
+    bias[GRIPPER] = 3.0  # always tries to connect
+    bias[LEFT_WHEEL] = bias[RIGHT_WHEEL] = 0.0  # wheels at 0 rad/s
+    d = 2 * params.SBOT_RADIUS + GAP
+    poses = [[1.0, 0.5, 0.0], [1.0 + d, 0.5, 0.0], [0.3, 0.2, np.pi]]
+    outcome = engine.run([TrialTask(network(bias), seed=2, cycles=20, zones=(), record=True, poses=np.array(poses))])[0]
+    assert outcome.c == 2 and outcome.status == "ok"
+    gap = np.hypot(outcome.trace["x"][-1, 0] - outcome.trace["x"][-1, 1], outcome.trace["y"][-1, 0] - outcome.trace["y"][-1, 1])
+    assert gap == pytest.approx(d, abs=2e-3)  # held by the weld
+
+
+def test_strength_exhausted_stops_the_wheels(engine):
+    bias = np.full(N, -3.0)
+    bias[LEFT_WHEEL] = bias[RIGHT_WHEEL] = 3.0  # full speed ahead, loudspeaker off
+    poses = [[0.3, 0.2, 0.0], [0.3, 0.5, 0.0], [0.3, 0.8, 0.0]]
+    low = ((0.0, 4.0, 0),)  # the whole corridor is cold: Eq. 3 drains e
+    outcome = engine.run([TrialTask(network(bias), seed=3, cycles=60, zones=low, record=True, poses=np.array(poses))])[0]
+    e, x = outcome.trace["e"][:, 0], outcome.trace["x"][:, 0]
+    stop = int(np.argmax(e <= 0.01))
+    assert 15 < stop < 30  # 0.8^k < 0.01
+    assert x[stop + 3] - x[1] > 0.1  # it moved while it could
+    assert abs(x[-1] - x[stop + 3]) < 1e-3  # and not after
+
+
+def test_loudspeaker_heard_by_the_others(engine):
+    bias = np.full(N, -3.0)
+    bias[SPEAKER] = 3.0
+    poses = [[0.3, 0.5, 0.0], [0.6, 0.5, 0.0], [0.3, 0.2, 0.0]]
+    outcome = engine.run([TrialTask(network(bias), seed=4, cycles=3, zones=(), record=True, poses=np.array(poses))])[0]
+    inputs = outcome.trace["inputs"]
+    assert inputs[0, 0, 4:7].max() <= params.NOISE_FRACTION  # nothing sounded before cycle 0
+    assert inputs[2, 0, 4] > 0.5  # robot 0's front microphone hears robot 1 ahead

@@ -1,0 +1,123 @@
+"""Evaluation backends give equal fitness; a killed worker is replaced; a killed evolution
+resumes bit-identically; the command refuses bad input and existing runs; fitness rises."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sbot_drake.cli import main
+from sbot_drake.experiment2.evaluation import EvaluationSettings, ProcessEvaluator, make_evaluator
+from sbot_drake.experiment2.evolve import EvolutionSettings, evolve_ctrnn
+from sbot_drake.experiment2.genotype import ENCODING
+
+SMALL = EvaluationSettings(run_seed=3, trials=2, cycles=40, scenes=3)
+
+
+def genotypes(count=5, seed=0):
+    rng = np.random.default_rng(seed)
+    return [ENCODING.random(rng) for _ in range(count)]
+
+
+def test_same_fitness_with_every_backend_and_worker_count():
+    population = genotypes()
+    with make_evaluator("serial", SMALL) as serial:
+        reference = serial.evaluate(population, 7).fitness
+    with make_evaluator("process", SMALL, workers=2) as two:
+        np.testing.assert_array_equal(two.evaluate(population, 7).fitness, reference)
+    other_k = EvaluationSettings(run_seed=3, trials=2, cycles=40, scenes=2)
+    with make_evaluator("serial", other_k) as serial:
+        np.testing.assert_array_equal(serial.evaluate(population, 7).fitness, reference)
+    with make_evaluator("serial", SMALL) as serial:  # another generation: other trials
+        assert not np.array_equal(serial.evaluate(population, 8).fitness, reference)
+
+
+def test_a_killed_worker_is_replaced_and_its_trials_rerun():
+    population = genotypes(6, seed=1)
+    slow = EvaluationSettings(run_seed=3, trials=2, cycles=200, scenes=2)
+    with make_evaluator("serial", slow) as serial:
+        reference = serial.evaluate(population, 0).fitness
+    evaluator = ProcessEvaluator(slow, workers=2)
+    try:
+        evaluator.evaluate(population[:1], 0)  # start the workers
+
+        def kill_one():
+            time.sleep(0.5)
+            pid = next(iter(evaluator._executor._processes))
+            os.kill(pid, signal.SIGKILL)
+
+        killer = threading.Thread(target=kill_one)
+        killer.start()
+        result = evaluator.evaluate(population, 0).fitness
+        killer.join()
+        assert evaluator.restarts == 1
+        np.testing.assert_array_equal(result, reference)
+    finally:
+        evaluator.close()
+
+
+def _evolve_command(out: Path, generations: int, resume=False):
+    return [sys.executable, "-m", "sbot_drake", "evolve-ctrnn", "--seed", "2", "--generations", str(generations),
+            "--population", "6", "--parents", "2", "--trials", "2", "--cycles", "40", "--workers", "1",
+            "--backend", "serial", "--scenes", "4", "--out", str(out)] + (["--resume"] if resume else [])
+
+
+def test_killed_evolution_resumes_bit_identically(tmp_path):
+    whole = tmp_path / "whole"
+    subprocess.run(_evolve_command(whole, 5), check=True, capture_output=True)
+    broken = tmp_path / "broken"
+    process = subprocess.Popen(_evolve_command(broken, 5), stderr=subprocess.PIPE, text=True)
+    for line in process.stderr:  # kill it (SIGKILL) during generation 3
+        if "generation 2/5" in line:
+            time.sleep(0.3)
+            process.kill()
+            break
+    process.wait()
+    assert json.loads((broken / "checkpoint.json").read_text())["generation"] < 4
+    subprocess.run(_evolve_command(broken, 5, resume=True), check=True, capture_output=True)
+    assert (whole / "fitness.csv").read_text() == (broken / "fitness.csv").read_text()
+    assert json.loads((whole / "best_genotype.json").read_text())["bits"] == json.loads((broken / "best_genotype.json").read_text())["bits"]
+
+
+def test_refuses_existing_run_bad_options_and_mismatched_resume(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["evolve-ctrnn", "--seed", "1", "--generations", "1", "--population", "4", "--parents", "2", "--trials", "1",
+            "--cycles", "10", "--backend", "serial", "--scenes", "2", "--out", str(out)]
+    assert main(args) == 0
+    before = (out / "checkpoint.json").read_text()
+    assert main(args) == 2 and "already exists" in capsys.readouterr().err
+    assert main(args[:-2] + ["--out", str(out), "--resume", "--trials", "2", "--generations", "2"]) == 2
+    assert "cannot resume with other settings" in capsys.readouterr().err
+    assert (out / "checkpoint.json").read_text() == before
+    assert main(args[:-2] + ["--out", str(tmp_path / "x"), "--backend", "gpu"]) == 2
+    assert "unknown backend" in capsys.readouterr().err
+    assert main(args[:-2] + ["--out", str(tmp_path / "y"), "--population", "5"]) == 2
+    (out / "checkpoint.json").write_text("{not json")
+    assert main(args[:-2] + ["--out", str(out), "--resume", "--generations", "2"]) == 2
+    assert "checkpoint" in capsys.readouterr().err
+
+
+def test_a_small_evolution_improves(tmp_path):
+    settings = EvolutionSettings(seed=4, generations=6, population=12, parents=3, trials=2, cycles=150)
+    evolve_ctrnn(settings, tmp_path / "run", backend="serial", scenes=8, log=lambda *a, **k: None)
+    rows = (tmp_path / "run" / "fitness.csv").read_text().splitlines()[1:]
+    best = [float(row.split(",")[1]) for row in rows]
+    assert max(best[3:]) > best[0] > 0
+    assert (tmp_path / "run" / "fitness.png").stat().st_size > 1000
+
+
+def test_ray_backend_gives_the_same_fitness():
+    pytest.importorskip("ray")
+    population = genotypes()
+    with make_evaluator("serial", SMALL) as serial:
+        reference = serial.evaluate(population, 7).fitness
+    with make_evaluator("ray", SMALL, workers=2) as ray_evaluator:
+        np.testing.assert_array_equal(ray_evaluator.evaluate(population, 7).fitness, reference)
