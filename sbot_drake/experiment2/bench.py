@@ -86,15 +86,20 @@ def bare_plant(scenes: int, cycles: int = corridor.CYCLES) -> dict:
 def generation(workers: int, population: int) -> dict:
     from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
 
+    import resource
+
     rng = np.random.default_rng(5)
     genotypes = [ENCODING.random(rng) for _ in range(population)]
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
     with make_evaluator("process", EvaluationSettings(run_seed=1), workers) as evaluator:
         evaluator.evaluate(genotypes[:workers], 0)  # start the workers and compile
-        wall, cpu = time.perf_counter(), time.process_time()
+        wall = time.perf_counter()
         evaluator.evaluate(genotypes, 1)
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        wall = time.perf_counter() - wall
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
     return _row("c_generation", corridor.ROBOTS, 16, workers, population * 5 * corridor.CYCLES * CYCLE_S, wall, cpu,
-                population=population, note="cpu_s is the parent's only; wall_s is the figure")
+                population=population, note="cpu_s: the workers' whole lives (start-up, warm-up generation included)")
 
 
 def run(quick: bool = False, log=print) -> list[dict]:
