@@ -66,6 +66,8 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
     connections.set_name("world/connections")
     for sbot in sbots:
         builder.Connect(sbot.gripper.GetOutputPort("gripper"), connections.GetInputPort(f"{sbot.name}_gripper"))
+        if sbot.controller.HasInputPort("gripped"):
+            builder.Connect(connections.GetOutputPort(f"{sbot.name}_gripped"), sbot.controller.GetInputPort("gripped"))
     visualizer = None
     if meshcat is not None:
         from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams, Role

@@ -5,7 +5,8 @@ Per robot `sbot{i}` (names as they appear in the Graphviz export):
     /torques, /gripper: sensors (sbot_drake.sensors, actuators/gripper.py)
     sbot{i}/controller: the 10 Hz controller (sbot_drake.controllers)
     sbot{i}/drive_mux, /drive: commands + plant state -> the PD servos' set-points
-The sensors read the shared `world/scene` snapshot; the controller reads the sensors.
+The sensors read the shared `world/scene` snapshot; the controller reads the sensors it
+declares (controllers.base.Controller's `inputs`), and only those are wired to it.
 """
 from __future__ import annotations
 
@@ -83,8 +84,10 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
 
     controller = named(REGISTRY[controller_spec.kind](i, controller_spec), "controller")
     for port_name, (role, port) in SENSOR_PORTS.items():
-        builder.Connect(sensors[role].GetOutputPort(port), controller.GetInputPort(port_name))
-    builder.Connect(gripper.GetOutputPort("gripper"), controller.GetInputPort("gripper"))
+        if controller.HasInputPort(port_name):  # only what the controller reads
+            builder.Connect(sensors[role].GetOutputPort(port), controller.GetInputPort(port_name))
+    if controller.HasInputPort("gripper"):
+        builder.Connect(gripper.GetOutputPort("gripper"), controller.GetInputPort("gripper"))
 
     drive = add_drive(builder, world, robot, controller.GetOutputPort("commands"))
     return SbotSystems(name, controller, gripper, sensors, drive)

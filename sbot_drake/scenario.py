@@ -70,12 +70,15 @@ class ControllerSpec:
     Experiment 1's assembly + transport controller, with the perceptron's 15 `weights`
     (empty: the evolved weights shipped in sbot_drake/data) and the transport module's
     `start_rule` ('paper' or 'collective', controllers/transport.py); 'disabled' is an
-    s-bot that never moves (ring blue)."""
+    s-bot that never moves (ring blue); 'ctrnn' is Experiment 2's evolved network, read from
+    the `genotype` file (a path, relative to the working folder)."""
 
     kind: str = "scripted"
     schedule: List[ScheduleStep] = field(default_factory=lambda: [ScheduleStep()])
     weights: List[float] = field(default_factory=list)
     start_rule: str = "paper"
+    genotype: str = ""  # 'ctrnn': path to an Experiment 2 genotype file (empty: a network
+    #   that stands still, e.g. for a caller that sets the "ctrnn" parameter itself)
 
 
 @dataclass
@@ -268,6 +271,17 @@ def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
 
     if spec.start_rule not in START_RULES:
         raise ScenarioError(f"{source}: {where}.controller.start_rule: unknown rule {spec.start_rule!r}; choose one of {', '.join(START_RULES)}")
+    if spec.genotype and spec.kind != "ctrnn":
+        raise ScenarioError(f"{source}: {where}.controller.genotype: only the 'ctrnn' controller reads a genotype")
+    if spec.kind == "ctrnn" and spec.genotype:
+        from sbot_drake.evolution import GenotypeError
+        from sbot_drake.experiment2.genotype import ENCODING
+        from sbot_drake.evolution import load_genotype
+
+        try:
+            load_genotype(spec.genotype, ENCODING)
+        except GenotypeError as error:
+            raise ScenarioError(f"{source}: {where}.controller.genotype: {error}") from None
     if spec.weights and len(spec.weights) != 15:
         raise ScenarioError(f"{source}: {where}.controller.weights: the assembly perceptron needs 15 weights, not {len(spec.weights)}")
     for k, step in enumerate(spec.schedule):

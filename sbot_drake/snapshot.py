@@ -8,7 +8,7 @@ quaternion and position. A turret's yaw is the chassis' yaw plus its two joint a
 tilt (< 0.1 deg measured) in 3d.
 
 Numeric parameters (set per trial by the trial runner): the noise seed and whether noise is
-on. Noise for all sensors of all robots is drawn once per control step, on first use
+on; the temperature zones (the arena's by default). Noise for all sensors of all robots is drawn once per control step, on first use
 (`scene.draw_noise`), keyed by (seed, step), so it does not depend on evaluation order.
 """
 from __future__ import annotations
@@ -23,6 +23,7 @@ from sbot_drake.scene import Colour, Light, Scene, TemperatureZone
 from sbot_drake.sensors.geometry import wrap_angle
 
 SEED, NOISE_ON = 0, 1  # indices into the numeric parameter
+MIN_ZONE_CAPACITY = 4  # temperature zones a trial may set (Fig. 14's corridor needs 3)
 
 
 class SceneSnapshot(LeafSystem):
@@ -53,7 +54,6 @@ class SceneSnapshot(LeafSystem):
             # Sensors see the faces of the walls' boxes, the geometry Drake collides with.
             walls=np.array([face for w in arena.walls for face in w.faces()], dtype=float).reshape(-1, 4),
             lights=tuple(Light(np.array([l.x, l.y]), l.intensity) for l in arena.lights),
-            zones=tuple(TemperatureZone(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in arena.zones),
             default_temperature=arena.default_temperature,
             counter_noise=world.scenario.noise_generator == "counter",
         )
@@ -62,7 +62,34 @@ class SceneSnapshot(LeafSystem):
             self.DeclareVectorInputPort(f"{r.name}_commands", NUM_COMMANDS) for r in world.robots
         ]
         self.DeclareNumericParameter(BasicVector([float(world.scenario.seed), float(world.scenario.noise)]))
+        # Temperature zones as a parameter too, so a trial can redraw them (Exp. 2's x_Gamma).
+        self.zone_capacity = max(MIN_ZONE_CAPACITY, len(arena.zones))
+        self._zones_parameter = self.DeclareNumericParameter(BasicVector(self.zone_vector(
+            [(z.x_min, z.x_max, z.y_min, z.y_max, z.temperature) for z in arena.zones])))
+        self._zones_cache = (None, ())
         self.DeclareAbstractOutputPort("scene", lambda: AbstractValue.Make(self.empty()), self._CalcScene)
+
+    def zone_vector(self, zones) -> np.ndarray:
+        """Zones [(x_min, x_max, y_min, y_max, T), ...] (m; T 1 high, 0 low) as the parameter's
+        vector; unused rows are empty (x_min > x_max). ValueError beyond the capacity."""
+        if len(zones) > self.zone_capacity:
+            raise ValueError(f"at most {self.zone_capacity} temperature zones, not {len(zones)}")
+        table = np.tile([np.inf, -np.inf, 0.0, 0.0, 0.0], (self.zone_capacity, 1))
+        for k, zone in enumerate(zones):
+            table[k] = zone
+        return table.ravel()
+
+    def set_zones(self, context, zones) -> None:
+        """Replace the temperature zones in the system's own `context` (see zone_vector)."""
+        context.get_mutable_numeric_parameter(self._zones_parameter).SetFromVector(self.zone_vector(zones))
+
+    def _zones(self, context) -> tuple:
+        vector = context.get_numeric_parameter(self._zones_parameter).value()
+        key = vector.tobytes()
+        if self._zones_cache[0] != key:
+            rows = vector.reshape(-1, 5)
+            self._zones_cache = (key, tuple(TemperatureZone(a, b, c, d, int(t)) for a, b, c, d, t in rows if a <= b))
+        return self._zones_cache[1]
 
     def empty(self) -> Scene:
         n = len(self._turret_q)
@@ -100,6 +127,7 @@ class SceneSnapshot(LeafSystem):
                 prey_xy=None if self._prey_q is None else q[self._prey_q].copy(),
                 noise_enabled=noise_on,
                 noise_seed=int(parameter[SEED]),
+                zones=self._zones(context),
                 **self._static,
             )
         )

@@ -162,6 +162,13 @@ class TrialRunner:
                     raise ValueError(f"parameter {name!r} has {vector.size()} values, not {value.size}")
                 vector.SetFromVector(value)
 
+    def set_zones(self, zones) -> None:
+        """Temperature zones [(x_min, x_max, y_min, y_max, T), ...] (m; T 1 high, 0 low) for all
+        later trials, replacing the scenario's (Exp. 2 redraws x_Gamma per trial)."""
+        scene = self.simulation.scene
+        for root in (self.template, self.context):
+            scene.set_zones(scene.GetMyMutableContextFromRoot(root), zones)
+
     def reset(self, seed: int) -> np.ndarray:
         """Fresh context for a trial with `seed`; returns the placement (N x 3)."""
         self.context.SetTimeStateAndParametersFrom(self.template)

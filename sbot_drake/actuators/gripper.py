@@ -104,14 +104,18 @@ class Gripper(LeafSystem):
 
 class ConnectionGraph(LeafSystem):
     """`world/connections`: inputs "sbot{i}_gripper" (each Gripper's output); outputs
-    "targets" (N: what robot i grips, a robot index, N for the prey, or -1) and "edges"
-    (list of (gripper robot, target) pairs), at every control step."""
+    "targets" (N: what robot i grips, a robot index, N for the prey, or -1), "edges"
+    (list of (gripper robot, target) pairs) and "sbot{i}_gripped" (how many grippers hold
+    robot i), at every control step."""
 
     def __init__(self, robot_names: list[str]):
         super().__init__()
         self._inputs = [self.DeclareVectorInputPort(f"{name}_gripper", 3) for name in robot_names]
         self.DeclareVectorOutputPort("targets", len(robot_names), self._CalcTargets)
         self.DeclareAbstractOutputPort("edges", lambda: AbstractValue.Make([(0, 0)]), self._CalcEdges)
+        for i, name in enumerate(robot_names):
+            self.DeclareVectorOutputPort(f"{name}_gripped", 1, lambda context, output, i=i: output.SetFromVector(
+                [float(np.count_nonzero(self.targets(context) == i))]))
 
     def targets(self, context) -> np.ndarray:
         rows = np.array([port.Eval(context) for port in self._inputs]).reshape(-1, 3)

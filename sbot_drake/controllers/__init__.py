@@ -19,5 +19,17 @@ def _modular(robot_index, spec):
     return ModularController(robot_index, assembly_weights(spec.weights), spec.start_rule, disabled=spec.kind == "disabled")
 
 
+def _ctrnn(robot_index, spec):
+    """Experiment 2's CTRNN, from the genotype file the scenario names (or standing still)."""
+    from sbot_drake.controllers.ctrnn import CtrnnController
+
+    if not spec.genotype:
+        return CtrnnController(robot_index)
+    from sbot_drake.evolution import load_genotype
+    from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
+
+    return CtrnnController(robot_index, decode_genotype(load_genotype(spec.genotype, ENCODING).bits).flat())
+
+
 # kind -> factory(robot_index, ControllerSpec) -> Controller
-REGISTRY = {"scripted": _scripted, "modular": _modular, "disabled": _modular}
+REGISTRY = {"scripted": _scripted, "modular": _modular, "disabled": _modular, "ctrnn": _ctrnn}

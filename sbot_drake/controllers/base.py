@@ -48,6 +48,7 @@ SENSOR_INPUTS: dict[str, int | None] = {
     "gripper": 3,  # status (GripperStatus), target (robot index, N = prey, -1 none), barrier (0/1)
     "torques": 3,  # left treel force (N), right treel force (N), turret torque (N m)
     "turret_angle": 1,  # turret yaw relative to the chassis (rad)
+    "gripped": 1,  # how many other s-bots' grippers hold this one's ring (world/connections)
 }
 
 
@@ -69,18 +70,26 @@ class Controller(LeafSystem):
     gives t_k. (pydrake cannot schedule the update exactly at t_k and before the plant's
     step: simultaneous periodic events would all read the old state.)
 
+    `inputs`: the names of SENSOR_INPUTS the controller reads; only those become input
+    ports, and the s-bot's cluster wires only those (sbot.py).
+
     Subclasses may declare more discrete state (e.g. neuron potentials) in their
     `__init__`, after calling this one, and update it in `compute` through `state` (the
     mutable State: `state.get_mutable_discrete_state(index)`); the commands are written
     after `compute` returns.
     """
 
-    def __init__(self, robot_index: int, initial_commands: np.ndarray | None = None):
+    def __init__(self, robot_index: int, initial_commands: np.ndarray | None = None, inputs=tuple(SENSOR_INPUTS)):
         super().__init__()
         self.robot_index = robot_index
         self._inputs = {}
         self.parameters: dict[str, int] = {}  # name -> numeric parameter index
+        unknown = sorted(set(inputs) - set(SENSOR_INPUTS))
+        if unknown:
+            raise ValueError(f"unknown controller inputs {unknown}; choose from {', '.join(SENSOR_INPUTS)}")
         for name, size in SENSOR_INPUTS.items():
+            if name not in inputs:
+                continue
             if size is None:
                 self._inputs[name] = self.DeclareAbstractInputPort(name, AbstractValue.Make([]))
             else:

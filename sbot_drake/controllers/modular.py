@@ -28,6 +28,10 @@ from sbot_drake.controllers.transport import START_RULES, transport_step
 from sbot_drake.scene import Colour
 
 
+# What Algorithms I and II read (percepts below).
+INPUTS = ("gripper", "features", "proximity", "detections", "torques", "turret_angle")
+
+
 def modular_step(weights, p: Percepts, s: ModuleState, start_rule: str = "paper") -> tuple[Action, ModuleState]:
     """One control step of the modular controller, whichever module is in charge."""
     if s.mode == Mode.ASSEMBLY:
@@ -57,7 +61,7 @@ class ModularController(Controller):
             raise ValueError(f"unknown start rule {start_rule!r}; choose one of {', '.join(START_RULES)}")
         self.start_rule = start_rule
         self._initial = ModuleState(mode=Mode.DISABLED if disabled else Mode.ASSEMBLY)
-        super().__init__(robot_index, make_commands(led=Colour.BLUE))
+        super().__init__(robot_index, make_commands(led=Colour.BLUE), inputs=INPUTS)
         self._module_state = self.DeclareDiscreteState(BasicVector(self._initial.to_vector()))
         self.DeclareVectorParameter("weights", weights)
 

@@ -28,7 +28,7 @@ class ScriptedController(Controller):
             )
             for step in schedule
         ]
-        super().__init__(robot_index, self._commands[0] if self._times[0] <= 0 else None)
+        super().__init__(robot_index, self._commands[0] if self._times[0] <= 0 else None, inputs=())
 
     def commands_at(self, t: float) -> np.ndarray:
         k = bisect.bisect_right(self._times, t + 1e-9) - 1

@@ -35,7 +35,7 @@ from sbot_drake import params
 from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, STRENGTH_EPSILON, strength_kernel
 from sbot_drake.experiment2.genotype import GRIPPER, LEFT_WHEEL, NUM_INPUTS, RIGHT_WHEEL, SPEAKER
 from sbot_drake.kernels import kernel
-from sbot_drake.kernels.ctrnn import NEURONS, NUM_PARAMETERS, ctrnn_step_rows, firing_rates
+from sbot_drake.kernels.ctrnn import NEURONS, NUM_PARAMETERS, ctrnn_step_rows, firing_rates, neutral_parameters
 from sbot_drake.kernels.gripper import NO_TARGET, connected, grasp_target
 from sbot_drake.kernels.noise import fill_draws
 from sbot_drake.kernels.sensors import light_front_back, sound, temperature, traction4
@@ -50,11 +50,8 @@ _LIGHT, _SOUND, _TEMP, _TRACTION = (NOISE_SLICES[c] for c in ("light", "sound", 
 
 
 def neutral_genotype() -> np.ndarray:
-    """Parameters of a network that stands still (zero weights, tau 1 s): idle scenes."""
-    flat = np.zeros(NUM_PARAMETERS)
-    flat[NEURONS * NEURONS: NEURONS * NEURONS + NEURONS] = 1.0
-    flat[-1] = 1.0
-    return flat
+    """Parameters of a network that stands still: idle scenes (kernels/ctrnn.neutral_parameters)."""
+    return neutral_parameters()
 
 
 @kernel

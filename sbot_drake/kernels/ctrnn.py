@@ -30,6 +30,15 @@ BIAS = slice(NEURONS * NEURONS + NEURONS, NEURONS * NEURONS + 2 * NEURONS)
 GAIN = NUM_PARAMETERS - 1
 
 
+def neutral_parameters() -> np.ndarray:
+    """A network that does nothing (zero weights and biases, tau 1 s, gain 1): every firing
+    rate stays 0.5, so wheels stand, loudspeaker and gripper stay off."""
+    flat = np.zeros(NUM_PARAMETERS)
+    flat[TAU] = 1.0
+    flat[GAIN] = 1.0
+    return flat
+
+
 @kernel
 def sigmoid(x: float) -> float:
     """The logistic function 1 / (1 + e^-x), in [0, 1]."""

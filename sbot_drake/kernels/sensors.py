@@ -131,3 +131,14 @@ def traction4(force, noise, out):
         scaled = min(1.0, intensity / _TRACTION_SATURATION)
         for k in range(4):
             out[r, k] = scaled * max(0.0, math.cos(angle - TRACTION_DIRECTIONS[k]))
+
+
+@kernel
+def light_all(xy, turret_yaw, light_xy, light_intensity, robots_per_scene, noise, out):
+    """All LIGHT_COUNT light sensors: sensor k of robot r points along turret_yaw[r] + 2 pi
+    k / 8; out (R, 8) written (arguments as for light_front_back)."""
+    for r in range(xy.shape[0]):
+        s = r // robots_per_scene
+        for k in range(_LIGHT_COUNT):
+            value = light_reading(xy[r, 0], xy[r, 1], turret_yaw[r] + LIGHT_SPACING * k, light_xy[s], light_intensity[s])
+            out[r, k] = noisy(value, noise[r, k], _LIGHT_SATURATION)

@@ -7,7 +7,8 @@ with d (m) the distance from the robot's centre to the light, floored at SBOT_RA
 cosine law gives each sensor a half-plane of view [choice], and the intensity
 falls quadratically with distance [paper Sec. 5.1.1]. The sum is clipped to
 [0, LIGHT_SATURATION], noise within NOISE_FRACTION of the saturation is added and the
-result clipped again (`base.add_noise`). Lights are not occluded (the bulbs of Exp. 2 are
+result clipped again (`base.add_noise`). The arithmetic is the compiled kernel's
+(kernels/sensors.py), the same the batched engine of Experiment 2 calls. Lights are not occluded (the bulbs of Exp. 2 are
 "perceived from anywhere within the corridor").
 
 Exp. 2 uses two of these sensors, "those light sensors which at any time happen to be at a
@@ -18,12 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from sbot_drake.params import LIGHT_COUNT, LIGHT_SATURATION, SBOT_RADIUS
+from sbot_drake.kernels import sensors as kernels
+from sbot_drake.params import LIGHT_COUNT
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise, memo_row, robot_indices
-
-_SENSOR_SPACING = 2 * np.pi / LIGHT_COUNT  # rad
-_SENSOR_ANGLES = _SENSOR_SPACING * np.arange(LIGHT_COUNT)  # rad, turret frame
+from sbot_drake.sensors.base import SceneSensor, memo_row, robot_indices
 
 
 def light(scene: Scene, i: int) -> np.ndarray:
@@ -35,20 +34,17 @@ def light(scene: Scene, i: int) -> np.ndarray:
 
 
 def light_all(scene: Scene, robots: np.ndarray | None = None) -> np.ndarray:
-    """(n, LIGHT_COUNT) readings of the light sensors of `robots` (indices; default all)."""
+    """(n, LIGHT_COUNT) readings of the light sensors of `robots` (indices; default all),
+    computed by the compiled kernel (kernels/sensors.light_all) for the whole scene."""
     robots = robot_indices(scene, robots)
-    if scene.lights:
-        light_xy = np.array([source.xy for source in scene.lights], dtype=float)
-        intensity = np.array([source.intensity for source in scene.lights], dtype=float)
-        offsets = light_xy[None, :, :] - scene.robot_xy[robots, None, :]  # (n, L, 2)
-        distance = np.maximum(np.hypot(offsets[..., 0], offsets[..., 1]), SBOT_RADIUS)
-        direction = np.arctan2(offsets[..., 1], offsets[..., 0])
-        axes = scene.turret_yaw[robots, None] + _SENSOR_ANGLES  # (n, LIGHT_COUNT)
-        gain = np.maximum(0.0, np.cos(direction[:, None, :] - axes[:, :, None]))  # (n, LIGHT_COUNT, L)
-        reading = (gain @ (intensity / distance**2)[:, :, None])[:, :, 0]
-    else:
-        reading = np.zeros((len(robots), LIGHT_COUNT))
-    return add_noise(reading, scene.noise_block("light")[robots], LIGHT_SATURATION)
+    n = scene.num_robots
+    out = np.zeros((n, LIGHT_COUNT))
+    if n:
+        light_xy = np.array([source.xy for source in scene.lights], dtype=float).reshape(1, -1, 2)
+        intensity = np.array([source.intensity for source in scene.lights], dtype=float).reshape(1, -1)
+        kernels.light_all(np.ascontiguousarray(scene.robot_xy, dtype=float), np.asarray(scene.turret_yaw, dtype=float),
+                          light_xy, intensity, n, np.ascontiguousarray(scene.noise_block("light")), out)
+    return out[robots]
 
 
 def front_back_indices(chassis_yaw: float, turret_yaw: float) -> tuple[int, int]:
@@ -56,9 +52,7 @@ def front_back_indices(chassis_yaw: float, turret_yaw: float) -> tuple[int, int]
 
     `chassis_yaw` and `turret_yaw` in rad, world frame.
     """
-    front = int(np.round((chassis_yaw - turret_yaw) / _SENSOR_SPACING)) % LIGHT_COUNT
-    back = int(np.round((chassis_yaw + np.pi - turret_yaw) / _SENSOR_SPACING)) % LIGHT_COUNT
-    return front, back
+    return kernels.front_back_sensors(float(chassis_yaw), float(turret_yaw))
 
 
 def front_back(scene: Scene, i: int) -> np.ndarray:

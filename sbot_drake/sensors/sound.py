@@ -7,17 +7,17 @@ Reading of microphone m, in [0, 1]:
 with d (m) the centre-to-centre distance [choice]: the tone's loudness falls linearly to 0 at
 SOUND_RANGE and a cardioid pattern makes each microphone directional. The sum is clipped to
 [0, 1], noise within NOISE_FRACTION of the saturation (1) is added and the result clipped
-again (`base.add_noise`). A robot does not hear its own loudspeaker.
+again (`base.add_noise`). A robot does not hear its own loudspeaker. The arithmetic is the
+compiled kernel's (kernels/sensors.py), the same the batched engine of Experiment 2 calls.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from sbot_drake.params import SOUND_COUNT, SOUND_DIRECTIONS, SOUND_RANGE
+from sbot_drake.kernels import sensors as kernels
+from sbot_drake.params import SOUND_COUNT
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise, memo_row, robot_indices
-
-_MIC_ANGLES = np.asarray(SOUND_DIRECTIONS)  # rad, chassis frame
+from sbot_drake.sensors.base import SceneSensor, memo_row, robot_indices
 
 
 def sound(scene: Scene, i: int) -> np.ndarray:
@@ -29,16 +29,15 @@ def sound(scene: Scene, i: int) -> np.ndarray:
 
 
 def sound_all(scene: Scene, robots: np.ndarray | None = None) -> np.ndarray:
-    """(n, SOUND_COUNT) readings of the microphones of `robots` (indices; default all)."""
+    """(n, SOUND_COUNT) readings of the microphones of `robots` (indices; default all),
+    computed by the compiled kernel (kernels/sensors.sound) for the whole scene."""
     robots = robot_indices(scene, robots)
-    sources = np.flatnonzero(scene.speaker)
-    offsets = scene.robot_xy[sources][None, :, :] - scene.robot_xy[robots, None, :]  # (n, S, 2)
-    loudness = np.maximum(0.0, 1.0 - np.hypot(offsets[..., 0], offsets[..., 1]) / SOUND_RANGE)
-    loudness[sources == robots[:, None]] = 0.0  # a robot does not hear its own loudspeaker
-    direction = np.arctan2(offsets[..., 1], offsets[..., 0])
-    axes = scene.chassis_yaw[robots, None] + _MIC_ANGLES  # (n, SOUND_COUNT)
-    pattern = 0.5 * (1.0 + np.cos(direction[:, None, :] - axes[:, :, None]))  # (n, SOUND_COUNT, S)
-    return add_noise((pattern @ loudness[:, :, None])[:, :, 0], scene.noise_block("sound")[robots])
+    n = scene.num_robots
+    out = np.zeros((n, SOUND_COUNT))
+    if n:
+        kernels.sound(np.ascontiguousarray(scene.robot_xy, dtype=float), np.asarray(scene.chassis_yaw, dtype=float),
+                      np.asarray(scene.speaker, dtype=bool), n, np.ascontiguousarray(scene.noise_block("sound")), out)
+    return out[robots]
 
 
 class SoundSensors(SceneSensor):

@@ -10,17 +10,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from sbot_drake.kernels import sensors as kernels
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise
+from sbot_drake.sensors.base import SceneSensor
 
 
 def temperature(scene: Scene, i: int) -> np.ndarray:
-    """(1,) reading in [0, 1] of robot `i`'s temperature sensor (see module docstring)."""
-    value = float(scene.default_temperature)
-    for zone in scene.zones:
-        if zone.contains(scene.robot_xy[i])[0]:
-            value = float(zone.temperature)
-    return add_noise(np.array([value]), scene.noise_for(i, "temperature"))
+    """(1,) reading in [0, 1] of robot `i`'s temperature sensor (see module docstring),
+    computed by the compiled kernel (kernels/sensors.temperature)."""
+    zones = np.array([[z.x_min, z.x_max, z.y_min, z.y_max, z.temperature] for z in scene.zones], dtype=float).reshape(1, -1, 5)
+    clean, out = np.empty(1), np.empty(1)
+    kernels.temperature(np.ascontiguousarray(scene.robot_xy[i:i + 1], dtype=float), zones,
+                        np.array([float(scene.default_temperature)]), 1,
+                        np.ascontiguousarray(scene.noise_for(i, "temperature")), clean, out)
+    return out
 
 
 class TemperatureSensor(SceneSensor):

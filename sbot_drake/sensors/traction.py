@@ -22,18 +22,19 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import LeafSystem
 
 from sbot_drake import params
+from sbot_drake.kernels import sensors as kernels
 
-DIRECTIONS = np.radians([0.0, -90.0, 180.0, 90.0])  # front, right, back, left
 
 
 def encode_traction(force_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(traction [fx, fy, intensity, angle], traction4) from a chassis-frame force (N)."""
+    """(traction [fx, fy, intensity, angle], traction4) from a chassis-frame force (N);
+    traction4 by the compiled kernel (kernels/sensors.traction4) the batched engine calls."""
     fx, fy = force_xy
     intensity = float(np.hypot(fx, fy))
     angle = float(np.arctan2(fy, fx)) if intensity > 0 else 0.0
-    scaled = min(1.0, intensity / params.TRACTION_SATURATION)
-    four = scaled * np.maximum(0.0, np.cos(angle - DIRECTIONS))
-    return np.array([fx, fy, intensity, angle]), four
+    four = np.empty((1, 4))
+    kernels.traction4(np.array([[fx, fy]], dtype=float), np.zeros((1, 2)), four)
+    return np.array([fx, fy, intensity, angle]), four[0]
 
 
 class TractionSensor(LeafSystem):
