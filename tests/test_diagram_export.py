@@ -54,11 +54,12 @@ def test_svg_written_when_dot_exists(exported):
         assert svg in written and svg.read_text().lstrip().startswith("<?xml")
 
 
-@pytest.mark.parametrize("scenario_name, folder", [("demo.yaml", ""), ("transport.yaml", "transport")])
+@pytest.mark.parametrize("scenario_name, folder", [("demo.yaml", ""), ("transport.yaml", "transport"),
+                                                   ("corridor_ctrnn.yaml", "experiment2")])
 def test_committed_sbot_diagram_is_the_export(tmp_path, scenario_name, folder):
     """diagrams/ holds the demo's export (`sbot-drake diagram`) and diagrams/transport/
     Experiment 1's (`sbot-drake diagram experiments/scenarios/transport.yaml --out
-    diagrams/transport`). Only sbot0.dot is compared: world.dot carries Drake's system ids,
+    diagrams/transport`), diagrams/experiment2/ Experiment 2's (corridor_ctrnn.yaml). Only sbot0.dot is compared: world.dot carries Drake's system ids,
     which depend on what the process built before."""
     root = Path(__file__).resolve().parent.parent
     export_diagrams(load_scenario(root / "experiments" / "scenarios" / scenario_name), tmp_path)

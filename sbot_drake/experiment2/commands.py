@@ -5,6 +5,9 @@
                             [--resume] [--runs R] [--population 100 --parents 20
                             --trials 5 --cycles 600]
 
+    sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N]
+                                  [--profiles fast,planar,3d] [--no-replays] [--force]
+
 Exit status: 0 done; 2 bad input (an option value, a run folder that exists without
 --resume, a corrupt or mismatched checkpoint): the message names it, nothing is written.
 One progress line per generation goes to stderr.
@@ -67,3 +70,44 @@ def add_commands(commands) -> None:
     evolve.add_argument("--trials", type=int, default=5, metavar="T")
     evolve.add_argument("--cycles", type=int, default=600, metavar="C", help="0.1 s cycles per trial (default 600)")
     evolve.set_defaults(handler=_evolve_ctrnn)
+    add_postevaluate_command(commands)
+
+
+def _postevaluate(args) -> int:
+    from sbot_drake.experiment2.postevaluate import postevaluate
+    from sbot_drake.scenario import PROFILES, check_seed
+
+    check_seed(args.seed, "--seed")
+    _positive("--trials", args.trials)
+    profiles = [p for p in args.profiles.split(",") if p]
+    unknown = [p for p in profiles if p not in PROFILES]
+    if unknown or not profiles:
+        raise OptionError(f"--profiles: unknown profile(s) {unknown}; choose from {', '.join(PROFILES)}")
+    if not Path(args.genotype).exists():
+        raise OptionError(f"GENOTYPE: {args.genotype} does not exist")
+    out = Path(args.out)
+    if (out / "results.json").exists() and not args.force:
+        raise OptionError(f"--out: {out / 'results.json'} exists; choose another folder or pass --force")
+    results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
+                           replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
+                           command=_command_line())
+    for profile, summary in results["profiles"].items():
+        print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
+              f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
+    print(f"disassembles in Fig. 14's corridor: {results['fig15']['disassembles']}; {out / 'results.json'}")
+    return 0
+
+
+def add_postevaluate_command(commands) -> None:
+    post = commands.add_parser(
+        "postevaluate-ctrnn", help="post-evaluate an evolved CTRNN (Sec. 5.2: fresh trials, Fig. 13, 15, replays)",
+        description="Fresh trials (mean fitness, success, phases), Fig. 13 and Fig. 15 and their HTML replays.")
+    post.add_argument("genotype", metavar="GENOTYPE", help="a genotype file (best_genotype.json) or a run folder")
+    post.add_argument("--out", required=True, metavar="DIR")
+    post.add_argument("--trials", type=int, default=100, metavar="N", help="fresh trials per profile (default 100)")
+    post.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the fresh trials (default 0)")
+    post.add_argument("--profiles", default="fast", metavar="LIST",
+                      help="comma-separated profiles for the fresh trials: fast (default), planar, 3d (transfer)")
+    post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
+    post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
+    post.set_defaults(handler=_postevaluate)

@@ -11,6 +11,7 @@ from (run seed, generation). A run lives in one folder:
     fitness.csv       best, mean, worst per generation       fitness.png  Fig. 12
     generations.csv   per generation: diverged trials, evaluations/s, wall time
     best_genotype.json  the best genotype so far, with its provenance
+(fitness.csv, fitness.png and best_genotype.json are rewritten after every generation.)
 
 Killed at any moment, a run loses at most the generation in progress; `--resume` continues
 it and ends bit-identical to a run that never stopped.
@@ -24,7 +25,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from sbot_drake.evolution import GAConfig, GeneticAlgorithm, save_genotype
-from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text
+from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text, load_checkpoint
 from sbot_drake.evolution.history import write_fitness_csv
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
@@ -114,16 +115,24 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
             with open(rows_path, "a", newline="") as stream:
                 csv.writer(stream).writerow([stats.generation, f"{stats.best:.6f}", f"{stats.mean:.6f}", f"{stats.worst:.6f}",
                                              last["diverged"], f"{rate:.2f}", f"{last['wall']:.2f}"])
+            _save_best(out, settings, command)
             log(f"run {settings.seed} generation {stats.generation + 1}/{settings.generations}: best {stats.best:.4f} "
                 f"mean {stats.mean:.4f} (best ever {stats.best_ever:.4f}), {rate:.1f} trials/s, "
                 f"{last['wall']:.1f} s, ETA {remaining / 3600:.1f} h", flush=True)
 
         ga = GeneticAlgorithm(ENCODING, config, evaluate)
-        history = ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
+        ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
+    return _save_best(out, settings, command)
+
+
+def _save_best(out: Path, settings: EvolutionSettings, command: str) -> dict:
+    """After a generation: fitness.csv, Fig. 12 and best_genotype.json from the checkpoint."""
+    history = load_checkpoint(out / "checkpoint.json", settings.ga_config(), ENCODING).history
     write_fitness_csv(history, out / "fitness.csv")
     plot_fig12(history, out / "fitness.png", title=f"Experiment 2, run {settings.seed}")
     provenance = {"run_seed": settings.seed, "generation": history.best_generation, "fitness": history.best_fitness,
-                  "generations_run": history.num_generations, **asdict(settings), "profile": "fast", "command": command}
+                  "generations_run": history.num_generations, **asdict(settings), "profile": "fast",
+                  "engine_version": ENGINE_VERSION, "command": command}
     save_genotype(out / "best_genotype.json", ENCODING, history.best_genotype, provenance)
     return provenance
 

@@ -84,7 +84,7 @@ def ctrnn_step(y, inputs, parameters, dt: float = 0.1) -> np.ndarray:
 
     y (14,) or (R, 14) potentials; inputs the same shape (I_i in [0, 1], zeros for the
     motor neurons, or (.., 10) sensor inputs N1..N10, padded with zeros); dt in s."""
-    flat = parameters.flat() if hasattr(parameters, "flat") else np.asarray(parameters, dtype=float)
+    flat = np.asarray(parameters, dtype=float) if isinstance(parameters, np.ndarray) or not hasattr(parameters, "flat") else parameters.flat()
     y = np.asarray(y, dtype=float)
     rows = np.atleast_2d(y)
     stimulus = np.zeros_like(rows)

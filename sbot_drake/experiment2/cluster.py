@@ -1,0 +1,78 @@
+"""Experiment 2 trials on the per-s-bot cluster diagram (sbot_drake.diagram): what users see,
+export and replay, in any profile (`fast` as in evolution, `planar`, `3d` for transfer).
+
+`ClusterCorridor(profile).run(parameters, seed)` runs the same trial as the batched engine
+(same placement and x_Gamma from the seed, same counter-based noise) with one CtrnnController
+per s-bot and returns the engine's `TrialOutcome`, so both can be compared and reported alike.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from sbot_drake import params
+from sbot_drake.actuators.gripper import GripperStatus
+from sbot_drake.experiment2 import corridor
+from sbot_drake.experiment2.engine import TrialOutcome
+from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, phototaxis, trial_fitness
+from sbot_drake.scenario import ControllerSpec
+from sbot_drake.trial import TrialRunner
+
+
+def cluster_scenario(profile: str = corridor.PROFILE, genotype_file: str = "", zones=(), cycles: int = corridor.CYCLES,
+                     seed: int = 0):
+    """The corridor scenario with three CTRNN s-bots (the network from `genotype_file`, if
+    given) and temperature `zones` [(x_from, x_to, T)] (empty: set per trial)."""
+    scenario = corridor.corridor_scenario(profile=profile, zones=corridor.zone_specs(zones),
+                                          duration=cycles * params.CONTROL_PERIOD, seed=seed)
+    scenario.random_robots[0].controller = ControllerSpec(kind="ctrnn", genotype=str(genotype_file))
+    return scenario
+
+
+def _largest_group(edges, n: int) -> int:
+    label = list(range(n))
+    for _ in range(n):
+        for a, b in edges:
+            if b < n:
+                low = min(label[a], label[b])
+                label[a] = label[b] = low
+    return max(label.count(k) for k in set(label))
+
+
+class ClusterCorridor:
+    """A TrialRunner of the cluster corridor in `profile`, built once; networks and zones are
+    context data set per trial."""
+
+    def __init__(self, profile: str = corridor.PROFILE, robots: int = corridor.ROBOTS):
+        self.profile = profile
+        self.n = robots
+        self.runner = TrialRunner(cluster_scenario(profile))
+
+    def run(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None) -> TrialOutcome:
+        """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
+        (the seed's: low from x_Gamma). The outcome's trace has x, y, e, grips, speaker and
+        gamma per cycle, as the batched engine's."""
+        setup = corridor.draw_trial(seed, self.n)
+        areas = setup.zones() if zones is None else zones
+        self.runner.set_zones([(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in areas])
+        self.runner.set_controller_parameter("ctrnn", np.asarray(parameters, dtype=float))
+        strengths = []
+        controllers = [s.controller for s in self.runner.simulation.sbots]
+
+        def on_step(runner, k):
+            # the controllers decided cycle k just before t_k: their strength is e_{k+1}
+            strengths.append([c.GetOutputPort("strength").Eval(c.GetMyContextFromRoot(runner.context))[0] for c in controllers])
+
+        record = self.runner.run(seed=seed, duration=cycles * params.CONTROL_PERIOD, on_step=on_step)
+        e = np.vstack([np.full(self.n, INITIAL_STRENGTH), np.array(strengths)])[: len(record.times)]
+        x = record.poses[:, :, 0]
+        x_i = setup.poses[:, 0]
+        diverged = not record.ok
+        e_final = e[-1]
+        d = phototaxis(x_i, x[-1], setup.x_gamma, corridor.X_M)
+        c = _largest_group(record.final_edges, self.n)
+        grips = np.where(record.gripper[:, :, 0] == GripperStatus.CONNECTED, record.gripper[:, :, 1], -1).astype(int)
+        gamma = np.array([[next((t for a, b, t in reversed(areas) if a <= xi < b), 1) for xi in row] for row in x], dtype=float)
+        trace = dict(x=x, y=record.poses[:, :, 1], e=e, grips=grips, speaker=record.commands[:, :, 6] > 0.5, gamma=gamma)
+        fitness = 0.0 if diverged else trial_fitness(d, e_final, c)
+        return TrialOutcome(seed, None, fitness, d, e_final, c, x_i, x[-1], setup.x_gamma,
+                            record.status, record.failure, trace)

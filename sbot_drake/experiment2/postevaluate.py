@@ -1,0 +1,193 @@
+"""`sbot-drake postevaluate-ctrnn GENOTYPE --out DIR`: the post-evaluations of Sec. 5.2.
+
+GENOTYPE is a genotype file (best_genotype.json) or a run folder (its best genotype). In DIR:
+    results.json        (a) per profile: mean fitness over fresh trials, how often all
+                        three end assembled beyond x_Gamma ("success"), how often each phase
+                        appears (experiment2/phases.py); (b), (c) summaries
+    trials_<profile>.csv  one row per fresh trial
+    fig13.png           (b) one 1000-cycle trial: covered distance and strength per s-bot,
+                        entries into the low temperature area marked (empty circles)
+    fig15.png           (c) the corridor of Fig. 14 (high, low, high, low areas), 1250
+                        cycles: distance to the bulbs and strength per s-bot, entries into
+                        low (empty) and high (filled) areas marked, and whether it disassembles
+    replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
+    genotype.json       the genotype evaluated (the replays' scenarios read it)
+(a) runs in the batched engine for `fast` (the evolution's profile) and in the per-s-bot
+cluster for `planar` and `3d` (transfer, Sec. 8 of the issue); (b)-(d) in the cluster, fast.
+Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
+"""
+from __future__ import annotations
+
+import csv
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from sbot_drake import params
+from sbot_drake.evolution import GenotypeError, load_genotype
+from sbot_drake.evolution.checkpoint import load_checkpoint
+from sbot_drake.experiment2 import corridor
+from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
+from sbot_drake.experiment2.phases import PHASES, phases, transitions
+
+FIG13_CYCLES = 1000  # [paper] Fig. 13
+FIG15_CYCLES = 1250  # [paper] Fig. 15
+# Fig. 14's corridor (our lengths; the paper does not give them): high, low, high, low.
+FIG14_ZONES = ((1.2, 2.0, 0), (2.0, 2.8, 1), (2.8, params.CORRIDOR_LENGTH, 0))
+SUCCESS_RATE = 0.25  # a genotype "displays self-assembly" if >= 25% of fresh trials succeed
+
+
+def load_bits(path) -> tuple[np.ndarray, dict]:
+    """(1800 bits, provenance) from a genotype file or a run folder (its best genotype).
+    GenotypeError / CheckpointError naming the file when it cannot be used."""
+    path = Path(path)
+    if path.is_dir():
+        genotype = path / "best_genotype.json"
+        if not genotype.exists():
+            state = load_checkpoint(path / "checkpoint.json")
+            return state.history.best_genotype, {"run": str(path), "generation": state.history.best_generation}
+        path = genotype
+    record = load_genotype(path, ENCODING)
+    return record.bits, dict(record.provenance, file=str(path))
+
+
+def fresh_seeds(seed: int, count: int) -> list[int]:
+    sequence = np.random.SeedSequence(seed, spawn_key=(2,))
+    return [int(s) for s in sequence.generate_state(count, dtype=np.uint32)]
+
+
+def success(outcome) -> bool:
+    """All s-bots joined in one swarm-bot at the end, every one beyond x_Gamma."""
+    return outcome.status == "ok" and outcome.c == len(outcome.x_f) and bool(np.all(outcome.x_f > outcome.x_gamma))
+
+
+def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print):
+    """Outcomes (with traces) of fresh trials in `profile`."""
+    if profile == corridor.PROFILE:
+        from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
+
+        engine = BatchedCorridor(min(scenes, len(seeds)))
+        return engine.run([TrialTask(parameters, s, record=True) for s in seeds])
+    from sbot_drake.experiment2.cluster import ClusterCorridor
+
+    cluster = ClusterCorridor(profile)
+    outcomes = []
+    for k, s in enumerate(seeds):
+        outcomes.append(cluster.run(parameters, s))
+        if (k + 1) % 10 == 0:
+            log(f"{profile}: {k + 1}/{len(seeds)} trials")
+    return outcomes
+
+
+def summarise(outcomes) -> dict:
+    found = [phases(o.trace) for o in outcomes]
+    return {
+        "trials": len(outcomes),
+        "mean_fitness": float(np.mean([o.fitness for o in outcomes])),
+        "success_rate": float(np.mean([success(o) for o in outcomes])),
+        "diverged": sum(o.status != "ok" for o in outcomes),
+        "phases": {name: float(np.mean([f[name] for f in found])) for name in PHASES},
+    }
+
+
+def _write_trials(outcomes, path: Path) -> None:
+    with open(path, "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["seed", "fitness", "success", "c", "x_gamma", "x_f", "e_final", "status"] + list(PHASES))
+        for o in outcomes:
+            found = phases(o.trace)
+            writer.writerow([o.seed, f"{o.fitness:.6f}", int(success(o)), o.c, f"{o.x_gamma:.3f}",
+                             " ".join(f"{v:.3f}" for v in o.x_f), " ".join(f"{v:.3f}" for v in o.e), o.status]
+                            + [int(found[name]) for name in PHASES])
+
+
+def _plot_traces(outcome, path: Path, title: str, distance_to_bulbs: bool) -> None:
+    from matplotlib.figure import Figure
+
+    trace = outcome.trace
+    x, e = np.asarray(trace["x"]), np.asarray(trace["e"])
+    marks = transitions(trace)
+    n = x.shape[1]
+    figure = Figure(figsize=(7, 2.2 * n), dpi=100)
+    cycles = np.arange(len(x))
+    for i in range(n):
+        axes = figure.add_subplot(n, 1, i + 1)
+        distance = corridor.X_M - x[:, i] if distance_to_bulbs else x[:, i] - x[0, i]
+        axes.plot(cycles, distance, color="black", label="distance to the bulbs (m)" if distance_to_bulbs else "covered distance (m)")
+        twin = axes.twinx()
+        twin.plot(cycles, e[:, i], color="grey", linestyle="--", label="strength")
+        twin.set_ylim(-0.05, 1.05)
+        for k in marks["to_low"][i]:
+            axes.plot(k, distance[k], "o", markerfacecolor="white", markeredgecolor="black")
+        for k in marks["to_high"][i]:
+            axes.plot(k, distance[k], "o", color="black")
+        axes.set_ylabel(f"s-bot {i + 1}")
+        twin.set_ylabel("strength")
+        if i == 0:
+            axes.set_title(title)
+            axes.legend(loc="upper left", fontsize=8)
+            twin.legend(loc="upper right", fontsize=8)
+    figure.axes[-2].set_xlabel("cycle (0.1 s)")
+    figure.tight_layout()
+    figure.savefig(path, format="png")
+
+
+def _disassembles(outcome, zones) -> bool:
+    """Whether a connection that existed in a low area is released in the high area after it."""
+    grips = np.asarray(outcome.trace["grips"])
+    x = np.asarray(outcome.trace["x"])
+    (_, _, _), (high_from, high_to, _), _ = zones
+    for i in range(grips.shape[1]):
+        held = grips[:, i] >= 0
+        released = np.flatnonzero(held[:-1] & ~held[1:]) + 1
+        if any(high_from <= x[k, i] < high_to for k in released):
+            return True
+    return False
+
+
+def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
+                 log=print, command: str = "") -> dict:
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    bits, provenance = load_bits(genotype)
+    parameters = decode_genotype(bits).flat()
+    started = time.perf_counter()
+    seeds = fresh_seeds(seed, trials)
+    results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command, "profiles": {}}
+    for profile in profiles:
+        log(f"(a) {trials} fresh trials in {profile}")
+        outcomes = fresh_trials(parameters, seeds, profile, log=log)
+        results["profiles"][profile] = summarise(outcomes)
+        _write_trials(outcomes, out / f"trials_{profile}.csv")
+    from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
+
+    cluster = ClusterCorridor(corridor.PROFILE)
+    log(f"(b) Fig. 13: {FIG13_CYCLES} cycles")
+    fig13_seed = seeds[0]
+    b = cluster.run(parameters, fig13_seed, cycles=FIG13_CYCLES)
+    _plot_traces(b, out / "fig13.png", f"Fig. 13: trial seed {fig13_seed}, x_Gamma {b.x_gamma:.2f} m", False)
+    results["fig13"] = {"seed": fig13_seed, "x_gamma": b.x_gamma, "phases": phases(b.trace), "c_end": b.c}
+    log(f"(c) Fig. 15: {FIG15_CYCLES} cycles, zones {FIG14_ZONES}")
+    c = cluster.run(parameters, fig13_seed, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
+    _plot_traces(c, out / "fig15.png", "Fig. 15: high, low, high, low areas", True)
+    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "disassembles": _disassembles(c, FIG14_ZONES), "c_end": c.c}
+    if replays:
+        from sbot_drake.replay import write_replay
+
+        genotype_file = out / "genotype.json"
+        from sbot_drake.evolution import save_genotype
+
+        save_genotype(genotype_file, ENCODING, bits, provenance)
+        log("(d) replays")
+        for name, cycles, zones in (("fig13", FIG13_CYCLES, corridor.draw_trial(fig13_seed).zones()),
+                                    ("fig15", FIG15_CYCLES, FIG14_ZONES)):
+            scenario = cluster_scenario(corridor.PROFILE, str(genotype_file), zones, cycles, fig13_seed)
+            write_replay(scenario, out / f"replay_{name}.html", seed=fig13_seed, title=f"Experiment 2, {name}")
+    results["wall_s"] = round(time.perf_counter() - started, 1)
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+__all__ = ["postevaluate", "load_bits", "GenotypeError"]

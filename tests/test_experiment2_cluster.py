@@ -1,0 +1,100 @@
+"""Experiment 2 on the per-s-bot cluster: the CTRNN system, its agreement with the batched
+engine, the phases, the post-evaluation command and the exported diagram."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from sbot_drake import params
+from sbot_drake.cli import main
+from sbot_drake.evolution import save_genotype
+from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
+from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
+from sbot_drake.experiment2.genotype import ENCODING, GRIPPER, LEFT_WHEEL, RIGHT_WHEEL, SPEAKER, CtrnnParameters
+from sbot_drake.experiment2.phases import phases
+from sbot_drake.kernels.ctrnn import NEURONS
+
+N = NEURONS
+
+
+def driving_network(turn=0.3) -> np.ndarray:
+    """Wheels forward with a slight turn, loudspeaker on, gripper tries to connect."""
+    bias = np.full(N, -3.0)
+    bias[LEFT_WHEEL], bias[RIGHT_WHEEL] = 2.0, 2.0 - turn
+    bias[SPEAKER] = bias[GRIPPER] = 3.0
+    return CtrnnParameters(np.zeros((N, N)), np.full(N, 1.0), bias, 1.0).flat()
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    return ClusterCorridor("fast")
+
+
+def test_cluster_agrees_with_the_batched_engine(cluster):
+    engine = BatchedCorridor(scenes=1)
+    for seed in (5, 6):
+        batched = engine.run([TrialTask(driving_network(), seed, cycles=200, record=True)])[0]
+        alone = cluster.run(driving_network(), seed, cycles=200)
+        assert alone.x_gamma == batched.x_gamma
+        np.testing.assert_array_equal(alone.x_i, batched.x_i)  # same placement from the seed
+        # same sensors, network and servos; the traction read and turret timing differ
+        assert np.abs(alone.trace["x"] - batched.trace["x"]).max() < 0.05
+        assert alone.fitness == pytest.approx(batched.fitness, abs=0.02)
+
+
+def test_cluster_strength_stops_the_wheels(cluster):
+    low = ((0.0, params.CORRIDOR_LENGTH, 0),)
+    bias = np.full(N, -3.0)
+    bias[LEFT_WHEEL] = bias[RIGHT_WHEEL] = 3.0
+    outcome = cluster.run(CtrnnParameters(np.zeros((N, N)), np.full(N, 0.1), bias, 1.0).flat(), 3, cycles=80, zones=low)
+    e, x = outcome.trace["e"][:, 0], outcome.trace["x"][:, 0]
+    stop = int(np.argmax(e <= 0.01))
+    assert 15 < stop < 30
+    assert abs(x[-1] - x[stop + 3]) < 2e-3
+
+
+def test_phases_on_a_hand_made_trace():
+    T = 40
+    x = np.tile(np.linspace(0.2, 3.0, T)[:, None], (1, 3)) + np.array([0.0, 0.05, 0.1])
+    y = np.full((T, 3), 0.5) + np.array([0.0, 0.1, 0.2])
+    gamma = (x < 1.5).astype(float)
+    grips = np.full((T, 3), -1)
+    grips[25:, 1] = 0
+    grips[28:, 2] = 1
+    speaker = np.zeros((T, 3), bool)
+    speaker[20:, :] = True
+    found = phases(dict(x=x, y=y, grips=grips, speaker=speaker, gamma=gamma))
+    assert found == {"individual_phototaxis": True, "aggregation": True, "self_assembly": True, "collective_phototaxis": True}
+    found = phases(dict(x=x, y=y, grips=np.full((T, 3), -1), speaker=speaker, gamma=gamma))
+    assert not found["self_assembly"] and not found["collective_phototaxis"]
+
+
+def test_postevaluate_command(tmp_path, capsys):
+    genotype = tmp_path / "g.json"
+    save_genotype(genotype, ENCODING, ENCODING.encode(driving_network()), {"note": "hand-made"})
+    out = tmp_path / "post"
+    assert main(["postevaluate-ctrnn", str(genotype), "--out", str(out), "--trials", "3", "--no-replays"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["profiles"]["fast"]["trials"] == 3
+    assert (out / "fig13.png").stat().st_size > 1000 and (out / "fig15.png").stat().st_size > 1000
+    assert len((out / "trials_fast.csv").read_text().splitlines()) == 4
+    assert main(["postevaluate-ctrnn", str(genotype), "--out", str(out), "--trials", "3"]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["postevaluate-ctrnn", str(tmp_path / "none.json"), "--out", str(tmp_path / "x")]) == 2
+    (tmp_path / "bad.json").write_text("{")
+    assert main(["postevaluate-ctrnn", str(tmp_path / "bad.json"), "--out", str(tmp_path / "y")]) == 2
+    assert "bad.json" in capsys.readouterr().err
+    assert main(["postevaluate-ctrnn", str(genotype), "--out", str(tmp_path / "z"), "--profiles", "2d"]) == 2
+
+
+def test_ctrnn_cluster_diagram_is_committed():
+    """The export itself is compared in test_diagram_export; here: what it must show."""
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "diagrams" / "experiment2" / "sbot0.dot").read_text()
+    for system in ("sbot0/controller", "sbot0/traction", "sbot0/light", "sbot0/sound", "sbot0/temperature", "sbot0/gripper"):
+        assert system in text
+    for port in ("traction4", "light_front_back", "gripped", "strength"):
+        assert port in text
