@@ -2,7 +2,7 @@
 
 `sbot-drake bench [--quick] [--json FILE]` (or `python -m sbot_drake.bench`) runs each case
 below in its own fresh Python process (`python -m sbot_drake.bench --case NAME`), so that
-its peak RSS is its own and no leaked diagram (REFERENCE.md sec. 5) weighs on the next one.
+its peak RSS is its own and no leaked diagram (docs/DRAKE_NOTES.md) weighs on the next one.
 
 Cases (simulated seconds; `--quick` divides them by 20):
     a_fast_3          3 s-bots, profile `fast`, 60 s

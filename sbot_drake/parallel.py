@@ -1,39 +1,46 @@
-"""A deterministic worker pool for simulator-driven evaluation (no Drake in here).
+"""A deterministic worker pool for simulator-driven evaluation, with three backends.
 
 A Drake diagram cannot be pickled, and pydrake never frees a diagram that holds Python
-systems (REFERENCE.md sec. 5). So a worker must build its simulator once and then run many
-tasks with it. `WorkerPool` does exactly that:
+systems (docs/DRAKE_NOTES.md). So a worker must build its simulator once and then run many
+tasks with it. `WorkerPool` does exactly that, on one of three backends:
 
-* ``factory(*init_args)`` builds one *worker* object: any object with
-  ``__call__(task) -> result`` (e.g. a wrapper around a `TrialRunner`). ``factory``,
-  ``init_args``, every task and every result must be picklable when ``workers > 1``, and
-  ``factory`` must be importable (a module-level callable), because the children are
-  started with the "spawn" method (the only start method that is safe with pydrake).
-* ``workers == 1``: everything runs in the calling process; the worker is built lazily on
-  the first task and reused by every later `map` call.
-* ``workers > 1``: a `multiprocessing` pool of that many spawned processes; each builds its
-  worker once, in the process initializer, and keeps it for the life of the pool (i.e. of
-  the ``with`` block), across `map` calls.
+* ``serial`` (and any backend with ``workers == 1``): everything runs in the calling
+  process; the worker is built lazily on the first task and reused by later `map` calls.
+  The reference.
+* ``process`` (the default): that many spawned processes (the only start method that is
+  safe with pydrake); each builds its worker once, in its initializer, and keeps it for the
+  life of the pool (the ``with`` block), across `map` calls. A process that dies (killed,
+  out of memory) is replaced and the tasks it had not returned are rerun, up to
+  `MAX_RESTARTS` times per `map` call (`restarts` counts them).
+* ``ray``: one Ray actor per worker, each building its worker once in its constructor, on
+  a local Ray instance or the cluster at ``address`` (``ray start --head`` on one machine,
+  ``ray start --address=HEAD:6379`` on the others). Ray restarts lost actors and retries
+  their tasks. Ray is an optional extra: ``pip install -e '.[ray]'``.
 
-Determinism: `map` returns results in task order, and the pool adds no randomness of its
-own; a task must carry its own seed. So the results do not depend on the number of
-workers, nor on which process ran which task.
+``factory(*init_args)`` builds one *worker*: any object with ``__call__(task) -> result``.
+With several workers ``factory``, ``init_args``, tasks and results must be picklable and
+``factory`` importable (a module-level callable).
+
+Determinism: `map` returns results in task order and adds no randomness of its own; a task
+carries its own seed. So results do not depend on the backend, the number of workers, or
+which worker ran which task, nor on a worker's death and the rerun of its tasks.
 
 Errors: an exception raised by a task (or by the factory) is re-raised in the parent as a
-`TaskError` naming the task's index, with the original traceback text in the message. With
-several workers, `map` waits for the other tasks of the call to finish and then reports the
-failure with the lowest index, i.e. the same failure a single worker would have reported.
-Ctrl-C (KeyboardInterrupt) in the parent terminates the children; the children themselves
-ignore SIGINT so that only the parent decides.
+`TaskError` naming the task's index, with the original traceback text. `map` waits for the
+other tasks of the call and then reports the failure with the lowest index, the same
+failure a single worker would have reported. Ctrl-C (KeyboardInterrupt) or an error in the
+progress callback stops the workers at once; the children themselves ignore SIGINT.
 """
 from __future__ import annotations
 
+import concurrent.futures
 import multiprocessing
-import multiprocessing.pool
 import os
 import signal
+import sys
 import traceback
 from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures.process import BrokenProcessPool
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # typing.Self is Python >= 3.11; the package supports 3.10
@@ -42,12 +49,12 @@ if TYPE_CHECKING:  # typing.Self is Python >= 3.11; the package supports 3.10
 ProgressFn = Callable[[int, int], None]
 """progress(done, total): called in the parent each time a task's result arrives."""
 
+BACKENDS = ("serial", "process", "ray")
+MAX_RESTARTS = 3  # replacements of dead worker processes per map call
 _START_METHOD = "spawn"
 
 # The worker object of a child process, built once by `_init_child`, and the traceback text
-# of the factory's failure if building it failed (a raising initializer would make
-# multiprocessing.Pool respawn the process forever, so the failure is kept and reported
-# by every task instead).
+# of the factory's failure if building it failed (reported by every task instead).
 _CHILD_WORKER: Any = None
 _CHILD_INIT_ERROR: str | None = None
 
@@ -64,7 +71,7 @@ class TaskError(RuntimeError):
 
 
 def default_workers() -> int:
-    """The default number of worker processes: ``os.cpu_count()``, at least 1."""
+    """The default number of workers: ``os.cpu_count()``, at least 1."""
     return max(1, os.cpu_count() or 1)
 
 
@@ -75,8 +82,14 @@ def check_workers(workers: int) -> int:
     return workers
 
 
+def check_backend(backend: str) -> str:
+    if backend not in BACKENDS:
+        raise ValueError(f"unknown backend {backend!r}; choose one of {', '.join(BACKENDS)}")
+    return backend
+
+
 def _init_child(factory: Callable[..., Any], init_args: tuple) -> None:
-    """Process initializer: ignore Ctrl-C (the parent terminates us) and build the worker."""
+    """Process initializer: ignore Ctrl-C (the parent stops us) and build the worker."""
     global _CHILD_WORKER, _CHILD_INIT_ERROR
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
@@ -85,9 +98,8 @@ def _init_child(factory: Callable[..., Any], init_args: tuple) -> None:
         _CHILD_INIT_ERROR = traceback.format_exc()
 
 
-def _run_in_child(item: tuple[int, Any]) -> tuple[int, bool, Any]:
+def _run_in_child(index: int, task: Any) -> tuple[int, bool, Any]:
     """Run one task in a child: (index, ok, result or traceback text)."""
-    index, task = item
     if _CHILD_INIT_ERROR is not None:
         return index, False, "worker factory failed:\n" + _CHILD_INIT_ERROR
     try:
@@ -96,16 +108,32 @@ def _run_in_child(item: tuple[int, Any]) -> tuple[int, bool, Any]:
         return index, False, traceback.format_exc()
 
 
+class _RayWorker:
+    """A Ray actor holding one worker object."""
+
+    def __init__(self, factory, init_args):
+        self.error = None
+        try:
+            self.worker = factory(*init_args)
+        except BaseException:  # noqa: BLE001 - reported by every task
+            self.error = "worker factory failed:\n" + traceback.format_exc()
+
+    def run(self, index, task):
+        if self.error is not None:
+            return index, False, self.error
+        try:
+            return index, True, self.worker(task)
+        except Exception:  # noqa: BLE001
+            return index, False, traceback.format_exc()
+
+
 class WorkerPool:
-    """Evaluate tasks with worker objects built once per process (see the module docstring).
+    """Evaluate tasks with worker objects built once per worker (see the module docstring).
 
     Use as a context manager::
 
         with WorkerPool(make_runner, workers=4, init_args=(scenario,)) as pool:
             fitnesses = pool.map(tasks, progress=lambda done, total: ...)
-
-    ``chunksize`` is how many tasks a child takes at a time (1 suits long tasks such as
-    simulated trials; larger values cut the overhead of very short tasks).
     """
 
     def __init__(
@@ -113,16 +141,20 @@ class WorkerPool:
         factory: Callable[..., Any],
         workers: int = 1,
         init_args: Sequence[Any] = (),
-        chunksize: int = 1,
+        backend: str = "process",
+        address: str | None = None,
     ) -> None:
         self.workers = check_workers(workers)
-        if isinstance(chunksize, bool) or not isinstance(chunksize, int) or chunksize < 1:
-            raise ValueError(f"chunksize must be an integer >= 1, got {chunksize!r}")
+        self.backend = check_backend(backend)
+        if self.backend == "process" and self.workers == 1:
+            self.backend = "serial"
         self.factory = factory
         self.init_args = tuple(init_args)
-        self.chunksize = chunksize
-        self._worker: Any = None  # the in-process worker (workers == 1)
-        self._pool: multiprocessing.pool.Pool | None = None
+        self.address = address
+        self.restarts = 0
+        self._worker: Any = None  # the in-process worker (serial)
+        self._pool: concurrent.futures.ProcessPoolExecutor | None = None
+        self._actors: list = []
         self._closed = False
 
     # -- life cycle ---------------------------------------------------------------------
@@ -136,22 +168,40 @@ class WorkerPool:
             self.terminate()
 
     def close(self) -> None:
-        """Let the children finish and exit; the pool cannot be used afterwards."""
+        """Let the workers finish and exit; the pool cannot be used afterwards."""
         self._closed = True
         if self._pool is not None:
-            self._pool.close()
-            self._pool.join()
+            self._pool.shutdown(wait=True)
             self._pool = None
+        self._stop_actors()
         self._worker = None
 
     def terminate(self) -> None:
-        """Stop the children at once; the pool cannot be used afterwards."""
+        """Stop the workers at once; the pool cannot be used afterwards."""
         self._closed = True
-        if self._pool is not None:
-            self._pool.terminate()
-            self._pool.join()
-            self._pool = None
+        self._kill_processes()
+        self._stop_actors()
         self._worker = None
+
+    def _kill_processes(self) -> None:
+        if self._pool is None:
+            return
+        processes = list(getattr(self._pool, "_processes", {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            if process.is_alive():
+                process.kill()
+        for process in processes:
+            process.join()
+        self._pool = None
+
+    def _stop_actors(self) -> None:
+        if self._actors:
+            import ray
+
+            for actor in self._actors:
+                ray.kill(actor)
+            self._actors = []
 
     # -- evaluation ---------------------------------------------------------------------
     def map(self, tasks: Iterable[Any], progress: ProgressFn | None = None) -> list[Any]:
@@ -169,9 +219,23 @@ class WorkerPool:
             progress(0, total)
         if total == 0:
             return []
-        if self.workers == 1:
+        if self.backend == "serial":
             return self._map_here(items, progress)
-        return self._map_children(items, progress)
+        try:
+            if self.backend == "ray":
+                outcomes = self._map_ray(items, progress)
+            else:
+                outcomes = self._map_processes(items, progress)
+        except BaseException:
+            # Ctrl-C, an error in progress(), a result that cannot be unpickled: the
+            # workers may be busy with tasks nobody will collect, so stop them.
+            self.terminate()
+            raise
+        failures = {i: text for i, (ok, text) in outcomes.items() if not ok}
+        if failures:
+            first = min(failures)
+            raise TaskError(first, failures[first], total)
+        return [outcomes[i][1] for i in range(total)]
 
     def _map_here(self, items: list[Any], progress: ProgressFn | None) -> list[Any]:
         total = len(items)
@@ -179,9 +243,7 @@ class WorkerPool:
             try:
                 self._worker = self.factory(*self.init_args)
             except Exception as error:
-                raise TaskError(
-                    0, "worker factory failed:\n" + traceback.format_exc(), total
-                ) from error
+                raise TaskError(0, "worker factory failed:\n" + traceback.format_exc(), total) from error
         results = []
         for index, task in enumerate(items):
             try:
@@ -192,39 +254,54 @@ class WorkerPool:
                 progress(index + 1, total)
         return results
 
-    def _ensure_pool(self) -> multiprocessing.pool.Pool:
+    def _executor(self) -> concurrent.futures.ProcessPoolExecutor:
         if self._pool is None:
-            context = multiprocessing.get_context(_START_METHOD)
-            self._pool = context.Pool(
-                processes=self.workers,
-                initializer=_init_child,
-                initargs=(self.factory, self.init_args),
-            )
+            self._pool = concurrent.futures.ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=multiprocessing.get_context(_START_METHOD),
+                initializer=_init_child, initargs=(self.factory, self.init_args))
         return self._pool
 
-    def _map_children(self, items: list[Any], progress: ProgressFn | None) -> list[Any]:
+    def _map_processes(self, items: list[Any], progress: ProgressFn | None) -> dict[int, tuple[bool, Any]]:
         total = len(items)
-        pool = self._ensure_pool()
-        results: list[Any] = [None] * total
-        failures: dict[int, str] = {}
-        done = 0
-        try:
-            for index, ok, value in pool.imap_unordered(
-                _run_in_child, enumerate(items), chunksize=self.chunksize
-            ):
-                if ok:
-                    results[index] = value
-                else:
-                    failures[index] = value
-                done += 1
+        outcomes: dict[int, tuple[bool, Any]] = {}
+        for _ in range(MAX_RESTARTS + 1):
+            pool = self._executor()
+            futures = [pool.submit(_run_in_child, i, items[i]) for i in range(total) if i not in outcomes]
+            broken = False
+            for future in concurrent.futures.as_completed(futures):
+                try:
+                    index, ok, value = future.result()
+                except BrokenProcessPool:
+                    broken = True
+                    continue
+                outcomes[index] = (ok, value)
                 if progress is not None:
-                    progress(done, total)
-        except BaseException:
-            # Ctrl-C, a result that cannot be unpickled, an error in progress(): the
-            # children may be busy with tasks nobody will collect, so stop them.
-            self.terminate()
-            raise
-        if failures:
-            first = min(failures)
-            raise TaskError(first, failures[first], total)
-        return results
+                    progress(len(outcomes), total)
+            if not broken:
+                return outcomes
+            # A worker process died: start fresh ones and rerun what did not come back.
+            self._kill_processes()
+            self.restarts += 1
+        raise RuntimeError(f"worker processes died {MAX_RESTARTS + 1} times in one map call; giving up")
+
+    def _map_ray(self, items: list[Any], progress: ProgressFn | None) -> dict[int, tuple[bool, Any]]:
+        try:
+            import ray
+            from ray.util import ActorPool
+        except ImportError:
+            raise RuntimeError("the ray backend needs Ray: pip install -e '.[ray]'") from None
+        if not self._actors:
+            if not ray.is_initialized():
+                # A local instance's workers import what this process imports (its sys.path);
+                # a cluster's machines bring their own installation.
+                runtime_env = None if self.address else {"env_vars": {"PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}}
+                ray.init(address=self.address, include_dashboard=False, log_to_driver=False, runtime_env=runtime_env)
+            actor = ray.remote(max_restarts=MAX_RESTARTS, max_task_retries=MAX_RESTARTS)(_RayWorker)
+            self._actors = [actor.remote(self.factory, self.init_args) for _ in range(self.workers)]
+        pool = ActorPool(self._actors)
+        outcomes: dict[int, tuple[bool, Any]] = {}
+        for index, ok, value in pool.map_unordered(lambda a, item: a.run.remote(*item), list(enumerate(items))):
+            outcomes[index] = (ok, value)
+            if progress is not None:
+                progress(len(outcomes), len(items))
+        return outcomes

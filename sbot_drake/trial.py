@@ -1,6 +1,6 @@
 """Trials: build the diagram once, reset a context per trial, run, record, check for divergence.
 
-pydrake never frees a diagram that holds Python systems (REFERENCE.md sec. 5), so a
+pydrake never frees a diagram that holds Python systems (docs/DRAKE_NOTES.md), so a
 `TrialRunner` builds one and reuses it: each trial copies a prepared template context
 (welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom,
 places the robots from the trial's seed, and steps the simulator one control period

@@ -19,6 +19,10 @@ class SeededWorker:
         self.calls = 0
 
     def __call__(self, task: dict) -> dict:
+        if task.get("sleep"):
+            import time
+
+            time.sleep(task["sleep"])
         if task.get("fail"):
             raise ValueError(f"boom in task with seed {task['seed']}")
         self.calls += 1

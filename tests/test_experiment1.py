@@ -165,23 +165,33 @@ def test_committed_transport_scenario_file_is_the_experiment():
 
 
 def test_committed_results_are_what_the_command_produces():
-    # The first three trials of the committed 30-trial run (README), rerun here: the same
-    # seeds give the same outcomes. (Tolerances on times only guard against floating-point
-    # differences between machines; on the machine that made them they match exactly.)
+    # Every trial of the committed 30-trial run (README), rerun here with the command's own
+    # runner: the same seeds give exactly the same outcomes.
     import json
     from pathlib import Path
-
-    from sbot_drake.experiment1.runner import TransportWorker
 
     committed = json.loads((Path(__file__).resolve().parent.parent / "experiments" / "results" / "transport" / "paper"
                             / "trials.json").read_text())
     config = TransportConfig(**{**committed["config"], "disabled": tuple(committed["config"]["disabled"]),
-                                "weights": tuple(committed["config"]["weights"])})
+                                "weights": tuple(committed["config"]["weights"]), "workers": 2})
     assert config.seeds() == committed["seeds"]
-    worker = TransportWorker(config)
-    for row in committed["trials"][:3]:
-        ours = worker((row["trial"], row["seed"])).metrics.row()
-        for key in ("success", "connected", "sbot_connections", "prey_connections", "status"):
-            assert ours[key] == row[key], key
-        for key in ("assembly_time", "success_time"):
-            assert ours[key] == pytest.approx(row[key], abs=2.0), key
+    results = run_trials(config)
+    assert len(results) == len(committed["trials"]) == 30
+    for row, result in zip(committed["trials"], results):
+        ours = result.metrics.row()
+        for key in ("success", "connected", "sbot_connections", "prey_connections", "status", "missed_grasps",
+                    "assembly_time", "success_time", "transport_speed"):
+            assert ours[key] == row[key], (row["trial"], key)
+
+
+def test_connected_counts_only_s_bots_chained_to_the_prey():
+    from sbot_drake.actuators.gripper import GripperStatus
+    from sbot_drake.experiment1.metrics import chained_to_prey
+
+    C, O = GripperStatus.CONNECTED, GripperStatus.OPEN
+    # 4 s-bots, prey = 4: 0 grips the prey, 1 grips 0, 2 grips 3 (free), 3 open
+    rows = np.array([[C, 4], [C, 0], [C, 3], [O, -1]], dtype=float)
+    np.testing.assert_array_equal(chained_to_prey(rows), [True, True, False, False])
+    rows[3] = [C, 1]  # now 3 grips 1: 2 and 3 join the chain
+    np.testing.assert_array_equal(chained_to_prey(rows), [True, True, True, True])
+    assert chained_to_prey(np.stack([rows, rows]))[1].all()  # works over time steps too

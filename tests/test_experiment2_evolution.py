@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from sbot_drake.cli import main
-from sbot_drake.experiment2.evaluation import EvaluationSettings, ProcessEvaluator, make_evaluator
+from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
 from sbot_drake.experiment2.evolve import EvolutionSettings, evolve_ctrnn
 from sbot_drake.experiment2.genotype import ENCODING
 
@@ -45,13 +45,13 @@ def test_a_killed_worker_is_replaced_and_its_trials_rerun():
     slow = EvaluationSettings(run_seed=3, trials=2, cycles=200, scenes=2)
     with make_evaluator("serial", slow) as serial:
         reference = serial.evaluate(population, 0).fitness
-    evaluator = ProcessEvaluator(slow, workers=2)
+    evaluator = make_evaluator("process", slow, workers=2)
     try:
         evaluator.evaluate(population[:1], 0)  # start the workers
 
         def kill_one():
             time.sleep(0.5)
-            pid = next(iter(evaluator._executor._processes))
+            pid = next(iter(evaluator.pool._pool._processes))
             os.kill(pid, signal.SIGKILL)
 
         killer = threading.Thread(target=kill_one)

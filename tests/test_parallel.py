@@ -103,3 +103,40 @@ def test_spawned_factory_failure_and_interrupt_terminate_children():
     assert pool._pool is None  # children terminated
     with pytest.raises(RuntimeError, match="closed"):
         pool.map(tasks(1))
+
+
+def test_every_backend_gives_the_same_results():
+    work = tasks(8)
+    with WorkerPool(make_worker, workers=1, init_args=(2.0,), backend="serial") as pool:
+        reference = values(pool.map(work))
+    with WorkerPool(make_worker, workers=2, init_args=(2.0,), backend="serial") as pool:
+        assert values(pool.map(work)) == reference and pool.backend == "serial"
+    pytest.importorskip("ray")
+    with WorkerPool(make_worker, workers=2, init_args=(2.0,), backend="ray") as pool:
+        assert values(pool.map(work)) == reference
+        with pytest.raises(TaskError, match="task 2 of 4 failed"):
+            pool.map(tasks(4, fail=2))
+
+
+def test_a_killed_process_is_replaced_and_its_tasks_rerun():
+    import signal
+    import threading
+    import time
+
+    work = [dict(t, sleep=0.2) for t in tasks(10)]
+    with WorkerPool(make_worker, workers=1) as pool:
+        reference = values(pool.map(work))
+    with WorkerPool(make_worker, workers=2) as pool:
+        pool.map(tasks(2))  # start the processes
+
+        def kill_one():
+            time.sleep(0.3)
+            os.kill(next(iter(pool._pool._processes)), signal.SIGKILL)
+
+        killer = threading.Thread(target=kill_one)
+        killer.start()
+        result = values(pool.map(work))
+        killer.join()
+        assert result == reference and pool.restarts == 1
+    with pytest.raises(ValueError, match="unknown backend"):
+        WorkerPool(make_worker, backend="gpu")

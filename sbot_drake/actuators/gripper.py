@@ -4,7 +4,7 @@ Physics. world.py declares one weld constraint per (gripper, target ring) pair b
 gripper's `jaw` body and the target's turret (or the prey). The jaw hangs off the turret
 on three locked joints (x, y, yaw). To connect, `GripperActuation.step` sets those joints
 to the target's current pose relative to the gripping turret, so the weld is satisfied
-where the bodies already are, then switches the weld on: no snap (REFERENCE.md sec. 5:
+where the bodies already are, then switches the weld on: no snap (docs/DRAKE_NOTES.md:
 a weld switched on away from its declared pose jumps there at error/dt). Collisions
 between the two connected bodies are filtered while they are connected, so the weld does
 not fight a resting contact. Constraint status, joint positions and collision filters are

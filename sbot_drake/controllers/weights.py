@@ -1,6 +1,6 @@
 """The assembly perceptron's weights: given in a scenario, or the evolved ones shipped here.
 
-The paper does not publish its 15 weights (REFERENCE.md sec. 4); this project evolves them
+The paper does not publish its 15 weights (docs/CHOICES.md); this project evolves them
 (`sbot-drake evolve-assembly`) and ships the chosen genotype, with its provenance, in
 `sbot_drake/data/assembly_weights.json` (a genotype file, `sbot_drake.evolution`).
 Genotype: 15 parameters of 8 bits each, linear in [-PERCEPTRON_WEIGHT_RANGE, +...].

@@ -1,6 +1,6 @@
 """A generational genetic algorithm on bit strings: truncation selection, elitism, mutation.
 
-The algorithm of Exp. 2 (Tuci et al. 2006, sec. 5.1.2; REFERENCE.md sec. 3): a random
+The algorithm of Exp. 2 (Tuci et al. 2006, sec. 5.1.2; docs/PAPER.md, Experiment 2): a random
 population of 100 genotypes; in every generation the best 20 are selected, each is copied
 once unchanged (elitism) and generates 4 offspring mutated with a 5% probability of
 flipping each bit; no recombination. Every genotype, elites included, is evaluated anew in

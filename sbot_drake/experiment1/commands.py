@@ -2,8 +2,9 @@
 
     sbot-drake evolve-assembly [--seed N] [--generations G] [--population P] [--parents K]
                                [--trials T] [--duration S] [--workers W] [--out DIR]
-                               [--resume] [--install]
+                               [--resume] [--install] [--backend serial|process|ray] [--address A]
     sbot-drake transport [--trials 30] [--seed N] [--workers K] [--out DIR] [--html-trial I]
+                         [--backend serial|process|ray] [--address HOST:PORT]
                          [--rule paper|collective] [--disabled] [--compare] [--duration S]
                          [--profile planar|fast] [--weights FILE] [--no-noise]
 
@@ -62,6 +63,7 @@ def _evolve(args) -> int:
     print(f"seed {args.seed}; {args.generations} generations of {args.population} genotypes x {args.trials} trials "
           f"({args.robots} s-bots, {args.duration:g} s, fast profile) on {args.workers} worker(s)", flush=True)
     provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True),
+                                 backend=args.backend, address=args.address,
                                  command=_command_line())
     print(f"chosen genotype: validation fitness {provenance['validation_fitness']:.3f}")
     if provenance["diverged_trials"]:
@@ -72,6 +74,14 @@ def _evolve(args) -> int:
         shutil.copyfile(out / "assembly_weights.json", SHIPPED_WEIGHTS)
         print(f"installed as {SHIPPED_WEIGHTS}")
     return 0
+
+
+def _add_backend_options(parser) -> None:
+    from sbot_drake.parallel import BACKENDS
+
+    parser.add_argument("--backend", choices=BACKENDS, default="process",
+                        help="where trials run: serial (this process), process (default: spawned workers) or ray")
+    parser.add_argument("--address", metavar="HOST:PORT", help="Ray cluster address (--backend ray; default: a local Ray)")
 
 
 def add_commands(commands) -> None:
@@ -89,6 +99,7 @@ def add_commands(commands) -> None:
     evolve.add_argument("--trials", type=int, default=3, metavar="T", help="trials per genotype (default 3)")
     evolve.add_argument("--duration", type=float, default=40.0, metavar="S", help="seconds per trial (default 40)")
     evolve.add_argument("--robots", type=int, default=4, metavar="N", help="s-bots per trial (default 4)")
+    _add_backend_options(evolve)
     evolve.add_argument("--workers", type=int, default=default_workers(), metavar="W",
                         help=f"worker processes (default: the CPU count, {default_workers()})")
     evolve.add_argument("--out", default=str(DEFAULT_EVOLUTION_OUT), metavar="DIR", help=f"output folder (default {DEFAULT_EVOLUTION_OUT}/)")
@@ -149,7 +160,8 @@ def _transport(args) -> int:
     plan = {name: (dataclasses.replace(base, start_rule=CONFIGURATIONS[name][0], disabled=CONFIGURATIONS[name][1]),
                    out / name if args.compare else out) for name in names}
     for name, (config, folder) in plan.items():
-        results = run_trials(config, folder, progress=_trial_progress(name, started), command=command)
+        results = run_trials(config, folder, progress=_trial_progress(name, started), command=command,
+                             backend=args.backend, address=args.address)
         rows = [r.metrics.row() for r in results]
         runs[name] = rows
         label = config.describe()
@@ -193,6 +205,7 @@ def add_transport_command(commands) -> None:
         "Progress goes to stderr.")
     transport.add_argument("--trials", type=int, default=30, metavar="N", help="trials per configuration (default 30)")
     transport.add_argument("--seed", type=int, default=1, metavar="N", help="run seed; trial k's seed derives from it (default 1)")
+    _add_backend_options(transport)
     transport.add_argument("--workers", type=int, default=default_workers(), metavar="K",
                            help=f"worker processes (default: the CPU count, {default_workers()})")
     transport.add_argument("--out", default="out/transport", metavar="DIR", help="output folder (default out/transport/)")

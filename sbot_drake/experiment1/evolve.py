@@ -108,16 +108,18 @@ class AssemblyEvaluator:
 
 
 def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bool = False, log=print,
-                    command: str = "") -> dict:
+                    command: str = "", backend: str = "process", address: str | None = None) -> dict:
     """Run the evolution; write checkpoint.json, fitness.csv, fitness.png, the chosen
     genotype (assembly_weights.json) and run.json into `out_dir`, with `command` (the
-    command line that ran it) in the provenance. Returns run.json's data."""
+    command line that ran it) in the provenance; trials run on `backend` (serial, process
+    or ray at `address`: parallel.WorkerPool, the same results on each). Returns run.json's data."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     config = settings.ga_config()
     diverged = [0]
     started = time.perf_counter()
-    with WorkerPool(AssemblyEvaluator, settings.workers, init_args=(settings.robots, settings.duration)) as pool:
+    with WorkerPool(AssemblyEvaluator, settings.workers, init_args=(settings.robots, settings.duration),
+                    backend=backend, address=address) as pool:
 
         def evaluate_many(weight_rows, seeds):
             tasks = [(w, s) for w in weight_rows for s in seeds]

@@ -1,8 +1,9 @@
 """What one Experiment 1 trial measured (Sec. 4.3, Fig. 9), from its TrialRecord.
 
 Definitions (the paper's where it gives them, ours otherwise, docs/CHOICES.md):
-- connected: s-bots whose gripper holds a red object (the prey or a connected s-bot) at
-  the end, directly or through a chain (Fig. 9a); a disabled s-bot counts as unconnected.
+- connected: s-bots chained to the prey through welds at the end: gripping the prey, or an
+  s-bot that is (Fig. 9a); an s-bot gripping a free s-bot is not; a disabled s-bot counts
+  as unconnected.
 - sbot_connections: grippers holding another s-bot at the end (Fig. 9b, "s-bot to s-bot
   connections", an instance of self-assembly).
 - assembly_time: the first time every working s-bot is connected (s; Fig. 9c, first bar).
@@ -27,6 +28,22 @@ from sbot_drake.actuators.gripper import GripperStatus
 from sbot_drake.experiment1.setup import prey_in_target_zone
 
 PREY_MOVED = 0.01  # m: the prey counts as moving once it is this far from its start
+
+
+def chained_to_prey(gripper: np.ndarray) -> np.ndarray:
+    """(..., N) bool: which s-bots hold the prey through welds, directly or through a chain of
+    s-bots that do, from gripper rows (..., N, 2) = [status, target] (target N: the prey)."""
+    status, target = gripper[..., 0], gripper[..., 1].astype(int)
+    n = gripper.shape[-2]
+    holding = status == GripperStatus.CONNECTED
+    chained = holding & (target == n)
+    for _ in range(n):  # a chain is at most N long
+        safe = np.clip(target, 0, n - 1)
+        grown = chained | (holding & (target < n) & (target >= 0) & np.take_along_axis(chained, safe, axis=-1))
+        if np.array_equal(grown, chained):
+            break
+        chained = grown
+    return chained
 
 
 @dataclass
@@ -62,7 +79,7 @@ def measure(record, trial: int, disabled=(), blocked: int = 0) -> TrialMetrics:
     never started transporting, waiting for blue ones (from the controllers' state)."""
     n = record.num_robots
     working = [i for i in range(n) if i not in set(disabled)]
-    connected_steps = record.gripper[:, :, 0] == GripperStatus.CONNECTED  # (T, N)
+    connected_steps = chained_to_prey(record.gripper)  # (T, N)
     all_connected = connected_steps[:, working].all(axis=1) if working else np.zeros(len(record.times), bool)
     assembly_time = float(record.times[np.argmax(all_connected)]) if all_connected.any() else math.nan
     edges = record.final_edges
@@ -82,7 +99,7 @@ def measure(record, trial: int, disabled=(), blocked: int = 0) -> TrialMetrics:
     return TrialMetrics(
         trial=trial, seed=record.seed, status=record.status, failure=record.failure, robots=n,
         working_robots=len(working),
-        connected=len({a for a, _ in edges} - set(disabled)),
+        connected=int(sum(1 for i in np.flatnonzero(connected_steps[-1]) if i not in set(disabled))),
         sbot_connections=sum(1 for _, b in edges if b != n),
         prey_connections=sum(1 for _, b in edges if b == n),
         assembly_time=assembly_time, success=success, success_time=success_time,

@@ -1,4 +1,4 @@
-"""The paper's Experiment 1 figures (REFERENCE.md sec. 2) next to ours, as Markdown and JSON.
+"""The paper's Experiment 1 figures (docs/PAPER.md, Experiment 1) next to ours, as Markdown and JSON.
 
 `paper_table(rows)` compares one 30-trial run with Sec. 4.3; `rule_table(runs)` compares
 configurations (start rules, a disabled s-bot) on the same start configurations.
@@ -60,7 +60,7 @@ def _star_speed() -> str:
 
 
 def paper_table(rows: list[dict]) -> tuple[str, dict]:
-    """Markdown table: every figure of REFERENCE.md sec. 2, the paper's value and ours."""
+    """Markdown table: every figure of docs/PAPER.md's Experiment 1, the paper's value and ours."""
     s = summarize(rows)
     n = s["trials"]
     speed = s["transport_speed_mean"]

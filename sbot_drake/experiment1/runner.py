@@ -87,11 +87,12 @@ class TransportWorker:
 
 
 def run_trials(config: TransportConfig, out_dir: str | Path | None = None, progress=None,
-               command: str = "") -> list[TrialResult]:
-    """Run the configuration's trials; write the files when `out_dir` is given (with
-    `command`, the command line that ran them). `progress(done, total)` as trials finish."""
+               command: str = "", backend: str = "process", address: str | None = None) -> list[TrialResult]:
+    """Run the configuration's trials on `backend` (parallel.WorkerPool's: serial, process,
+    ray at `address`); write the files when `out_dir` is given (with `command`, the command
+    line that ran them). `progress(done, total)` as trials finish."""
     tasks = list(enumerate(config.seeds()))
-    with WorkerPool(TransportWorker, config.workers, init_args=(config,)) as pool:
+    with WorkerPool(TransportWorker, config.workers, init_args=(config,), backend=backend, address=address) as pool:
         results = pool.map(tasks, progress=progress)
     if out_dir is not None:
         write_trials(config, results, out_dir, command)
