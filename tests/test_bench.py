@@ -55,3 +55,16 @@ def test_quick_transport_suite_reports_trial_and_workers(tmp_path, capsys, monke
     assert rows["f_transport_30_w1"]["sim_s"] == rows["f_transport_30_w2"]["sim_s"]  # the same trials
     printed = capsys.readouterr().out
     assert "speed-up with 2 workers" in printed and "e_transport_300s" in printed
+
+
+def test_quick_evaluation_benchmark_writes_every_case(tmp_path):
+    out = tmp_path / "evaluation.json"
+    assert bench.main(["--quick", "--json", str(out), "--suite", "evaluation"]) == 0
+    rows = json.loads(out.read_text())
+    cases = {r["case"] for r in rows}
+    assert cases == {"a_batched", "a_bare_plant", "b_single", "c_generation", "d_transport_30", "e_cost_per_robot"}
+    for r in rows:
+        for key in ("robots", "scenes", "workers", "sim_s", "wall_s", "cpu_s", "trial_s_per_cpu_s", "realtime_factor"):
+            assert _positive_finite(r[key]), (r["case"], key)
+    assert sorted(r["scenes"] for r in rows if r["case"] == "e_cost_per_robot") == [1, 4, 16, 64]
+    assert sorted(r["workers"] for r in rows if r["case"] == "c_generation") == [1, 2]

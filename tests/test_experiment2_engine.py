@@ -68,6 +68,23 @@ def test_connected_pair_moves_as_one_and_counts_as_swarmbot(engine):
     assert gap == pytest.approx(d, abs=2e-3)  # held by the weld
 
 
+def test_turret_free_while_connected_locked_otherwise(engine):
+    # robot 0 grips robot 1 and turns on the spot: with its turret free the chassis turns
+    # under the held turret (the turret's angle on the chassis changes, the pair stays
+    # joined); robot 2 turns unconnected: its turret stays aligned with the chassis.
+    bias = np.full(N, -3.0)
+    bias[GRIPPER] = 3.0
+    bias[LEFT_WHEEL], bias[RIGHT_WHEEL] = -2.0, 2.0
+    d = 2 * params.SBOT_RADIUS + GAP
+    poses = [[1.0, 0.5, 0.0], [1.0 + d, 0.5, 0.0], [0.3, 0.5, 0.0]]
+    outcome = engine.run([TrialTask(network(bias), seed=5, cycles=30, zones=(), record=True, poses=np.array(poses))])[0]
+    yaw, turret, free = outcome.trace["yaw"], outcome.trace["turret"], outcome.trace["free"]
+    assert free[5:, 0].all() and free[5:, 1].all() and not free[:, 2].any()
+    assert abs(turret[-1, 0] - turret[2, 0]) > 0.5  # the chassis turned under the held turret
+    assert abs(yaw[-1, 2] - yaw[0, 2]) > 0.5 and abs(turret[-1, 2]) < 0.05  # aligned while turning
+    assert outcome.c == 2
+
+
 def test_strength_exhausted_stops_the_wheels(engine):
     bias = np.full(N, -3.0)
     bias[LEFT_WHEEL] = bias[RIGHT_WHEEL] = 3.0  # full speed ahead, loudspeaker off

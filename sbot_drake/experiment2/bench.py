@@ -8,6 +8,7 @@ unless the case says wall):
   b_single          one trial alone (K = 1): real-time factor
   c_generation      one Experiment 2 generation (population x 5 trials x 60 s), wall time,
                     with 1 and 2 process workers (--quick: 20 genotypes)
+  d_transport_30    Experiment 1's 30 trials (planar, 6 s-bots + prey) with 2 workers, wall
   e_cost_per_robot  CPU microseconds per robot-step for K = 1, 4, 16, 64
 """
 from __future__ import annotations
@@ -90,16 +91,33 @@ def generation(workers: int, population: int) -> dict:
 
     rng = np.random.default_rng(5)
     genotypes = [ENCODING.random(rng) for _ in range(population)]
-    children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    with make_evaluator("process", EvaluationSettings(run_seed=1), workers) as evaluator:
+    children, own = resource.getrusage(resource.RUSAGE_CHILDREN), time.process_time()
+    with make_evaluator("process", EvaluationSettings(run_seed=1), workers) as evaluator:  # 1 worker: in-process
         evaluator.evaluate(genotypes[:workers], 0)  # start the workers and compile
         wall = time.perf_counter()
         evaluator.evaluate(genotypes, 1)
         wall = time.perf_counter() - wall
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
+    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime) + time.process_time() - own
     return _row("c_generation", corridor.ROBOTS, 16, workers, population * 5 * corridor.CYCLES * CYCLE_S, wall, cpu,
-                population=population, note="cpu_s: the workers' whole lives (start-up, warm-up generation included)")
+                population=population, note="cpu_s: this process and the workers' whole lives (start-up, warm-up included)")
+
+
+def transport_30(workers: int = 2, trials: int = 30) -> dict:
+    """Experiment 1's 30 trials (the committed run's configuration), wall time."""
+    import resource
+
+    from sbot_drake.experiment1.runner import TransportConfig, run_trials
+
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    wall = time.perf_counter()
+    results = run_trials(TransportConfig(trials=trials, seed=1, workers=workers))
+    wall = time.perf_counter() - wall
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
+    sim_s = sum(r.metrics.sim_s for r in results)
+    return _row("d_transport_30", 6, 1, workers, round(sim_s, 1), wall, cpu, trials=trials, profile="planar",
+                successes=sum(r.metrics.success for r in results), note="cpu_s: the workers' whole lives")
 
 
 def run(quick: bool = False, log=print) -> list[dict]:
@@ -115,7 +133,9 @@ def run(quick: bool = False, log=print) -> list[dict]:
         rows.append(batched(k, k, cycles=100 if quick else 300, case="e_cost_per_robot"))
     log("bench: c_generation")
     for workers in (1, 2):
-        rows.append(generation(workers, 20 if quick else 100))
+        rows.append(generation(workers, 10 if quick else 100))
+    log("bench: d_transport_30")
+    rows.append(transport_30(2, 4 if quick else 30))
     return rows
 
 

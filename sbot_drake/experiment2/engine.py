@@ -65,7 +65,8 @@ class TrialTask:
 class TrialOutcome:
     """The result of one trial: Eq. 4's fitness and its factors, positions along the
     corridor (m), status ('ok' or 'diverged') and, if asked, a trace per cycle k = 0..C:
-    x, y (m) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
+    x, y (m), yaw (chassis heading, rad, unwrapped), turret (turret angle on the chassis,
+    rad) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
     during the cycle before; speaker, inputs (N1..N10), rates (firing rates) decided at
     cycle k; gamma the temperature at cycle k."""
 
@@ -93,7 +94,7 @@ class _Slot:
 
     def __init__(self, index: int, task: TrialTask, setup: corridor.TrialSetup):
         self.index, self.task, self.setup = index, task, setup
-        self.trace = {key: [] for key in ("x", "y", "e", "grips", "free", "speaker", "gamma", "inputs", "rates")} if task.record else None
+        self.trace = {key: [] for key in ("x", "y", "yaw", "turret", "e", "grips", "free", "speaker", "gamma", "inputs", "rates")} if task.record else None
 
 
 class BatchedCorridor:
@@ -241,6 +242,8 @@ class BatchedCorridor:
         trace = slot.trace
         trace["x"].append(cycle.pose[rows, 0].copy())
         trace["y"].append(cycle.pose[rows, 1].copy())
+        trace["yaw"].append(cycle.pose[rows, 2].copy())
+        trace["turret"].append(cycle.pose[rows, 3] + cycle.pose[rows, 4])
         trace["e"].append(state["e"][rows].copy())
         applied = self._applied[rows]
         trace["grips"].append(np.where(applied == NO_TARGET, NO_TARGET, applied - s * n))
