@@ -77,7 +77,8 @@ class ControllerSpec:
     schedule: List[ScheduleStep] = field(default_factory=lambda: [ScheduleStep()])
     weights: List[float] = field(default_factory=list)
     start_rule: str = "paper"
-    genotype: str = ""  # 'ctrnn': path to an Experiment 2 genotype file (empty: a network
+    genotype: str = ""  # 'ctrnn': path to an Experiment 2 genotype or parameters file, or a
+    #   run folder (its best) (empty: a network
     #   that stands still, e.g. for a caller that sets the "ctrnn" parameter itself)
 
 
@@ -274,13 +275,11 @@ def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
     if spec.genotype and spec.kind != "ctrnn":
         raise ScenarioError(f"{source}: {where}.controller.genotype: only the 'ctrnn' controller reads a genotype")
     if spec.kind == "ctrnn" and spec.genotype:
-        from sbot_drake.evolution import GenotypeError
-        from sbot_drake.experiment2.genotype import ENCODING
-        from sbot_drake.evolution import load_genotype
+        from sbot_drake.experiment2.genotype import load_network
 
         try:
-            load_genotype(spec.genotype, ENCODING)
-        except GenotypeError as error:
+            load_network(spec.genotype)
+        except (OSError, ValueError) as error:  # GenotypeError, CheckpointError
             raise ScenarioError(f"{source}: {where}.controller.genotype: {error}") from None
     if spec.weights and len(spec.weights) != 15:
         raise ScenarioError(f"{source}: {where}.controller.weights: the assembly perceptron needs 15 weights, not {len(spec.weights)}")

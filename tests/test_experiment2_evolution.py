@@ -121,3 +121,23 @@ def test_ray_backend_gives_the_same_fitness():
         reference = serial.evaluate(population, 7).fitness
     with make_evaluator("ray", SMALL, workers=2) as ray_evaluator:
         np.testing.assert_array_equal(ray_evaluator.evaluate(population, 7).fitness, reference)
+
+
+def _cmaes(out, generations, resume=False):
+    return main(["evolve-ctrnn", "--method", "cmaes", "--seed", "3", "--generations", str(generations), "--population", "6",
+                 "--trials", "1", "--cycles", "30", "--backend", "serial", "--scenes", "3", "--out", str(out)]
+                + (["--resume"] if resume else []))
+
+
+def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
+    assert _cmaes(tmp_path / "whole", 4) == 0
+    assert _cmaes(tmp_path / "split", 2) == 0
+    assert _cmaes(tmp_path / "split", 4, resume=True) == 0
+    whole, split = ((tmp_path / d / "fitness.csv").read_text() for d in ("whole", "split"))
+    assert whole == split and len(whole.splitlines()) == 5
+    best = json.loads((tmp_path / "whole" / "best_parameters.json").read_text())
+    assert len(best["parameters"]) == 225 and best["provenance"]["method"] == "cmaes"
+    assert _cmaes(tmp_path / "whole", 4) == 2  # refuses to overwrite
+    assert main(["postevaluate-ctrnn", str(tmp_path / "whole"), "--out", str(tmp_path / "post"), "--trials", "2",
+                 "--no-replays"]) == 0
+    assert json.loads((tmp_path / "post" / "results.json").read_text())["provenance"]["method"] == "cmaes"

@@ -20,15 +20,15 @@ def _modular(robot_index, spec):
 
 
 def _ctrnn(robot_index, spec):
-    """Experiment 2's CTRNN, from the genotype file the scenario names (or standing still)."""
+    """Experiment 2's CTRNN, from the genotype or parameters file the scenario names (or
+    standing still)."""
     from sbot_drake.controllers.ctrnn import CtrnnController
 
     if not spec.genotype:
         return CtrnnController(robot_index)
-    from sbot_drake.evolution import load_genotype
-    from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
+    from sbot_drake.experiment2.genotype import load_network
 
-    return CtrnnController(robot_index, decode_genotype(load_genotype(spec.genotype, ENCODING).bits).flat())
+    return CtrnnController(robot_index, load_network(spec.genotype)[0])
 
 
 # kind -> factory(robot_index, ControllerSpec) -> Controller

@@ -22,7 +22,7 @@ from sbot_drake.experiment1.commands import OptionError, _command_line, _positiv
 
 def _evolve_ctrnn(args) -> int:
     from sbot_drake.experiment2.evaluation import BACKENDS
-    from sbot_drake.experiment2.evolve import EvolutionSettings, evolve_ctrnn, evolve_many
+    from sbot_drake.experiment2.evolve import METHODS, EvolutionSettings, evolve_many, evolve_one
     from sbot_drake.scenario import check_seed
 
     check_seed(args.seed, "--seed")
@@ -30,25 +30,28 @@ def _evolve_ctrnn(args) -> int:
         _positive(f"--{name}", getattr(args, name))
     if args.backend not in BACKENDS:
         raise OptionError(f"--backend: unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}")
-    if args.population % args.parents:
+    if args.method not in METHODS:
+        raise OptionError(f"--method: unknown method {args.method!r}; choose one of {', '.join(METHODS)}")
+    if args.method == "ga" and args.population % args.parents:
         raise OptionError(f"--population ({args.population}) must be a multiple of --parents ({args.parents})")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise OptionError(f"--out: {out} exists and is not a folder")
     settings = EvolutionSettings(seed=args.seed, generations=args.generations, population=args.population,
-                                 parents=args.parents, trials=args.trials, cycles=args.cycles)
-    settings.ga_config()
+                                 parents=args.parents if args.method == "ga" else 1, trials=args.trials, cycles=args.cycles)
     options = dict(backend=args.backend, workers=args.workers, scenes=args.scenes, address=args.address,
-                   resume=args.resume, command=_command_line(), log=lambda line, **_: print(line, file=sys.stderr, flush=True))
-    print(f"Experiment 2 evolution: seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
+                   resume=args.resume, command=_command_line(), log=lambda line, **_: print(line, file=sys.stderr, flush=True),
+                   method=args.method)
+    print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
           f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
     if args.runs > 1:
         evolve_many(settings, args.runs, out, **options)
         print(out)
     else:
-        result = evolve_ctrnn(settings, out, **options)
-        print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / 'best_genotype.json'}")
+        result = evolve_one(settings, out, **options)
+        best = "best_genotype.json" if args.method == "ga" else "best_parameters.json"
+        print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
     return 0
 
 
@@ -69,6 +72,9 @@ def add_commands(commands) -> None:
     evolve.add_argument("--parents", type=int, default=20, metavar="M")
     evolve.add_argument("--trials", type=int, default=5, metavar="T")
     evolve.add_argument("--cycles", type=int, default=600, metavar="C", help="0.1 s cycles per trial (default 600)")
+    evolve.add_argument("--method", default="ga", metavar="NAME",
+                        help="ga (default: the paper's GA on 1800 bits) or cmaes (CMA-ES on the 225 real parameters, "
+                        "same population, trials and seeds; --parents unused)")
     evolve.set_defaults(handler=_evolve_ctrnn)
     add_postevaluate_command(commands)
 

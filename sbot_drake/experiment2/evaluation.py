@@ -55,12 +55,13 @@ class Evaluation:
         return sum(1 for row in self.outcomes for o in row if o["status"] != "ok")
 
 
-def make_tasks(genotypes, seeds, cycles: int):
-    """One TrialTask per (genotype, seed), genotype-major, labelled (p, t)."""
+def make_tasks(networks, seeds, cycles: int):
+    """One TrialTask per (network, seed), network-major, labelled (p, t); `networks` are
+    the 225 CTRNN parameters each."""
     from sbot_drake.experiment2.engine import TrialTask
 
-    flats = [decode_genotype(bits).flat() for bits in genotypes]
-    return [TrialTask(flat, int(seed), cycles, label=(p, t)) for p, flat in enumerate(flats) for t, seed in enumerate(seeds)]
+    return [TrialTask(np.asarray(flat, dtype=float), int(seed), cycles, label=(p, t))
+            for p, flat in enumerate(networks) for t, seed in enumerate(seeds)]
 
 
 def _collect(outcomes, population: int, trials: int) -> Evaluation:
@@ -86,10 +87,15 @@ class Evaluator:
         self.settings = settings
 
     def evaluate(self, genotypes, generation: int) -> Evaluation:
+        """Fitness of bit-string genotypes (the GA's)."""
+        return self.evaluate_networks([decode_genotype(bits).flat() for bits in genotypes], generation)
+
+    def evaluate_networks(self, networks, generation: int) -> Evaluation:
+        """Fitness of networks given as their 225 real parameters (CMA-ES's)."""
         s = self.settings
         seeds = trial_seeds(s.run_seed, generation, s.trials)
-        tasks = make_tasks(genotypes, seeds, s.cycles)
-        return _collect(self.run_tasks(tasks), len(genotypes), s.trials)
+        tasks = make_tasks(networks, seeds, s.cycles)
+        return _collect(self.run_tasks(tasks), len(networks), s.trials)
 
     def run_tasks(self, tasks):  # pragma: no cover - abstract
         raise NotImplementedError

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from sbot_drake.evolution import GAConfig, GeneticAlgorithm, save_genotype
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text, load_checkpoint
-from sbot_drake.evolution.history import write_fitness_csv
+from sbot_drake.evolution.history import read_fitness_csv, write_fitness_csv
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
 from sbot_drake.experiment2.figures import plot_fig12
@@ -137,7 +137,21 @@ def _save_best(out: Path, settings: EvolutionSettings, command: str) -> dict:
     return provenance
 
 
-def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, **options) -> list[dict]:
+METHODS = ("ga", "cmaes")
+
+
+def evolve_one(settings: EvolutionSettings, out_dir, method: str = "ga", **options) -> dict:
+    """One run with the paper's GA or with CMA-ES (experiment2/cmaes.py), same budget."""
+    if method == "ga":
+        return evolve_ctrnn(settings, out_dir, **options)
+    from sbot_drake.experiment2.cmaes import CmaesSettings, evolve_cmaes
+
+    cmaes = CmaesSettings(seed=settings.seed, generations=settings.generations, population=settings.population,
+                          trials=settings.trials, cycles=settings.cycles)
+    return evolve_cmaes(cmaes, out_dir, **options)
+
+
+def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, method: str = "ga", **options) -> list[dict]:
     """`runs` runs with seeds seed..seed+runs-1 in out_dir/run{seed}, one after another;
     with resume=True, finished runs are skipped and unfinished ones continued."""
     results = []
@@ -146,16 +160,16 @@ def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, **op
         run_dir = Path(out_dir) / f"run{seed}"
         one = EvolutionSettings(**{**asdict(settings), "seed": seed})
         resume = options.get("resume", False) and (run_dir / "run.json").exists()
-        if resume and _finished(run_dir, one):
+        if resume and finished_generations(run_dir) >= one.generations:
             log(f"run {seed}: finished, skipped")
             continue
-        results.append(evolve_ctrnn(one, run_dir, log=log, **{**options, "resume": resume}))
+        results.append(evolve_one(one, run_dir, method=method, log=log, **{**options, "resume": resume}))
     return results
 
 
-def _finished(run_dir: Path, settings: EvolutionSettings) -> bool:
+def finished_generations(run_dir: Path) -> int:
+    """How many generations the run in `run_dir` has finished (either method; 0 if none)."""
     try:
-        data = json.loads((run_dir / "checkpoint.json").read_text())
-    except (OSError, ValueError):
-        return False
-    return int(data.get("generation", -1)) + 1 >= settings.generations
+        return len(read_fitness_csv(Path(run_dir) / "fitness.csv").generation)
+    except (OSError, ValueError, KeyError):
+        return 0

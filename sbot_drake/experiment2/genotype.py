@@ -18,6 +18,7 @@ loudspeaker, N14 the gripper (0-based indices 0..13 in the code).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -59,3 +60,25 @@ def decode_genotype(bits) -> CtrnnParameters:
     named = ENCODING.decode_named(bits)
     return CtrnnParameters(named["weights"].reshape(NEURONS, NEURONS), named["decay_constants"],
                            named["biases"], float(named["gain"][0]))
+
+
+def load_network(path) -> tuple[np.ndarray, dict]:
+    """(225 CTRNN parameters, provenance) from a genotype file, a parameters file (CMA-ES's
+    best_parameters.json) or a run folder (its best). GenotypeError / CheckpointError naming
+    the file when it cannot be used."""
+    # imported here: cmaes and checkpoint sit above this module (cmaes -> engine -> fleet -> genotype)
+    from sbot_drake.evolution import load_genotype
+    from sbot_drake.evolution.checkpoint import load_checkpoint
+    from sbot_drake.experiment2.cmaes import PARAMETERS_FORMAT, load_parameters_file
+
+    path = Path(path)
+    if path.is_dir():
+        for name in ("best_genotype.json", "best_parameters.json"):
+            if (path / name).exists():
+                return load_network(path / name)
+        state = load_checkpoint(path / "checkpoint.json")
+        return decode_genotype(state.history.best_genotype).flat(), {"run": str(path), "generation": state.history.best_generation}
+    if path.is_file() and PARAMETERS_FORMAT in path.read_text(errors="replace")[:200]:
+        return load_parameters_file(path)
+    record = load_genotype(path, ENCODING)
+    return decode_genotype(record.bits).flat(), dict(record.provenance, file=str(path))

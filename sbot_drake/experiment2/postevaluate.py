@@ -1,6 +1,7 @@
 """`sbot-drake postevaluate-ctrnn GENOTYPE --out DIR`: the post-evaluations of Sec. 5.2.
 
-GENOTYPE is a genotype file (best_genotype.json) or a run folder (its best genotype). In DIR:
+GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
+(best_parameters.json) or a run folder (its best). In DIR:
     results.json        (a) per profile: mean fitness over fresh trials, how often all
                         three end assembled beyond x_Gamma ("success"), how often each phase
                         appears (experiment2/phases.py); (b), (c) summaries
@@ -11,7 +12,7 @@ GENOTYPE is a genotype file (best_genotype.json) or a run folder (its best genot
                         cycles: distance to the bulbs and strength per s-bot, entries into
                         low (empty) and high (filled) areas marked, and whether it disassembles
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
-    genotype.json       the genotype evaluated (the replays' scenarios read it)
+    network.json        the 225 parameters evaluated (the replays' scenarios read it)
 (a) runs in the batched engine for `fast` (the evolution's profile) and in the per-s-bot
 cluster for `planar` and `3d` (transfer, Sec. 8 of the issue); (b)-(d) in the cluster, fast.
 Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
@@ -26,10 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from sbot_drake import params
-from sbot_drake.evolution import GenotypeError, load_genotype
-from sbot_drake.evolution.checkpoint import load_checkpoint
+from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2 import corridor
-from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
+from sbot_drake.experiment2.genotype import load_network
 from sbot_drake.experiment2.phases import PHASES, phases, transitions
 
 FIG13_CYCLES = 1000  # [paper] Fig. 13
@@ -37,20 +37,6 @@ FIG15_CYCLES = 1250  # [paper] Fig. 15
 # Fig. 14's corridor (our lengths; the paper does not give them): high, low, high, low.
 FIG14_ZONES = ((1.2, 2.0, 0), (2.0, 2.8, 1), (2.8, params.CORRIDOR_LENGTH, 0))
 SUCCESS_RATE = 0.25  # a genotype "displays self-assembly" if >= 25% of fresh trials succeed
-
-
-def load_bits(path) -> tuple[np.ndarray, dict]:
-    """(1800 bits, provenance) from a genotype file or a run folder (its best genotype).
-    GenotypeError / CheckpointError naming the file when it cannot be used."""
-    path = Path(path)
-    if path.is_dir():
-        genotype = path / "best_genotype.json"
-        if not genotype.exists():
-            state = load_checkpoint(path / "checkpoint.json")
-            return state.history.best_genotype, {"run": str(path), "generation": state.history.best_generation}
-        path = genotype
-    record = load_genotype(path, ENCODING)
-    return record.bits, dict(record.provenance, file=str(path))
 
 
 def fresh_seeds(seed: int, count: int) -> list[int]:
@@ -151,8 +137,7 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
                  log=print, command: str = "") -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    bits, provenance = load_bits(genotype)
-    parameters = decode_genotype(bits).flat()
+    parameters, provenance = load_network(genotype)
     started = time.perf_counter()
     seeds = fresh_seeds(seed, trials)
     results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command, "profiles": {}}
@@ -176,10 +161,10 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     if replays:
         from sbot_drake.replay import write_replay
 
-        genotype_file = out / "genotype.json"
-        from sbot_drake.evolution import save_genotype
+        from sbot_drake.experiment2.cmaes import save_parameters
 
-        save_genotype(genotype_file, ENCODING, bits, provenance)
+        genotype_file = out / "network.json"
+        save_parameters(genotype_file, parameters, provenance)
         log("(d) replays")
         for name, cycles, zones in (("fig13", FIG13_CYCLES, corridor.draw_trial(fig13_seed).zones()),
                                     ("fig15", FIG15_CYCLES, FIG14_ZONES)):
@@ -190,4 +175,4 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     return results
 
 
-__all__ = ["postevaluate", "load_bits", "GenotypeError"]
+__all__ = ["postevaluate", "load_network", "GenotypeError"]
