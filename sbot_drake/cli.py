@@ -102,6 +102,11 @@ def _simulate(args) -> int:
 def _diagram(args) -> int:
     from sbot_drake.graphviz import export_diagrams
 
+    if args.scenario is None:
+        if not DEFAULT_SCENARIO.exists():
+            raise UsageError(f"no SCENARIO given, and the default {DEFAULT_SCENARIO} is not in this folder "
+                             "(run from the repository, or name a scenario file)")
+        args.scenario = str(DEFAULT_SCENARIO)
     scenario = load_scenario(args.scenario)
     for path in export_diagrams(scenario, args.out):
         print(path)
@@ -145,8 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     diagram = commands.add_parser("diagram", help="export the Graphviz diagrams of a scenario",
                                   description="Write world.dot and sbot0.dot (and .svg when Graphviz's dot exists).")
-    diagram.add_argument("scenario", nargs="?", default=str(DEFAULT_SCENARIO), metavar="SCENARIO",
-                         help=f"scenario file (default: {DEFAULT_SCENARIO})")
+    diagram.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
+                         help=f"scenario file (default: {DEFAULT_SCENARIO}, in a checkout of the repository)")
     diagram.add_argument("--out", default=str(DEFAULT_DIAGRAMS), metavar="DIR", help=f"output folder (default: {DEFAULT_DIAGRAMS}/)")
     diagram.set_defaults(handler=_diagram)
 

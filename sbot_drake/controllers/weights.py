@@ -7,6 +7,7 @@ Genotype: 15 parameters of 8 bits each, linear in [-PERCEPTRON_WEIGHT_RANGE, +..
 """
 from __future__ import annotations
 
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,8 @@ from sbot_drake import params
 from sbot_drake.controllers.assembly import NUM_WEIGHTS
 from sbot_drake.evolution import Encoding, GenotypeError, ParamSpec, load_genotype
 
-SHIPPED_WEIGHTS = Path(__file__).resolve().parent.parent / "data" / "assembly_weights.json"
+# Package data (pyproject's package-data), found through the package, wherever it is installed.
+SHIPPED_WEIGHTS = Path(str(resources.files("sbot_drake") / "data" / "assembly_weights.json"))
 ASSEMBLY_ENCODING = Encoding([ParamSpec.linear("weights", NUM_WEIGHTS, -params.PERCEPTRON_WEIGHT_RANGE,
                                                params.PERCEPTRON_WEIGHT_RANGE)])
 

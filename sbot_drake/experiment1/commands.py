@@ -58,6 +58,12 @@ def _evolve(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise OptionError(f"--out: {out} exists and is not a folder")
+    if args.install:
+        # Only into a source checkout: an installed package's files are not ours to change.
+        checkout = SHIPPED_WEIGHTS.parents[2]
+        if not (checkout / ".git").exists() or not (checkout / "pyproject.toml").exists():
+            raise OptionError(f"--install: would replace {SHIPPED_WEIGHTS}, which is not in a source checkout; "
+                              f"run without it and pass --weights {out / 'assembly_weights.json'} to transport")
     if not args.resume and (out / "checkpoint.json").exists():
         raise OptionError(f"--out: {out / 'checkpoint.json'} exists: pass --resume to continue that run, or choose another folder")
     print(f"seed {args.seed}; {args.generations} generations of {args.population} genotypes x {args.trials} trials "
