@@ -100,14 +100,15 @@ class _Annotations:
         if step == 0:
             self._shown.clear()
             self.add_objects(runner.world.num_robots)
-        t = runner.context.get_time()
+        t = round(step * params.CONTROL_PERIOD, 9)  # the control instant (the context is 1 us before it)
         scene = runner.scene()
+        statuses = runner.gripper.statuses(runner.context)
         centres, _, _ = scene.circles()
         for i in range(scene.num_robots):
             for colour in LED_COLOURS:
                 self._show(led_path(i, colour), int(scene.led[i]) == colour, t)
             self._show(speaker_path(i), bool(scene.speaker[i]), t)
-            status, target = runner.gripper.status(runner.context, i)
+            status, target = int(statuses[i, 0]), int(statuses[i, 1])
             connected = status == GripperStatus.CONNECTED
             if connected:
                 # The gripped body's centre in this turret's frame T (constant while welded).

@@ -2,8 +2,10 @@
 
 Per robot `sbot{i}` (names as they appear in the Graphviz export):
     sbot{i}/camera, /features, /proximity, /light, /sound, /temperature, /traction,
-    /torques, /gripper: sensors (sbot_drake.sensors, actuators/gripper.py)
+    /torques: sensors (sbot_drake.sensors)
     sbot{i}/controller: the 10 Hz controller (sbot_drake.controllers)
+    sbot{i}/gripper, /turret: what the gripper and turret do with the commands (weld and
+        lock requests; actuators/gripper.py, actuators/turret.py)
     sbot{i}/drive_mux, /drive: commands + plant state -> the PD servos' set-points
 The sensors read the shared `world/scene` snapshot; the controller reads the sensors it
 declares (controllers.base.Controller's `inputs`), and only those are wired to it.
@@ -14,6 +16,7 @@ from dataclasses import dataclass
 
 from sbot_drake.actuators.drive import add_drive
 from sbot_drake.actuators.gripper import Gripper
+from sbot_drake.actuators.turret import Turret
 from sbot_drake.controllers import REGISTRY
 from sbot_drake.sensors.camera import Camera
 from sbot_drake.sensors.features import FeatureExtraction
@@ -49,6 +52,7 @@ class SbotSystems:
     name: str
     controller: object
     gripper: Gripper
+    turret: Turret
     sensors: dict  # role -> system
     drive: object
 
@@ -89,5 +93,8 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
     if controller.HasInputPort("gripper"):
         builder.Connect(gripper.GetOutputPort("gripper"), controller.GetInputPort("gripper"))
 
+    turret = named(Turret(i), "turret")
+    for system in (gripper, turret):
+        builder.Connect(controller.GetOutputPort("commands"), system.GetInputPort("commands"))
     drive = add_drive(builder, world, robot, controller.GetOutputPort("commands"))
-    return SbotSystems(name, controller, gripper, sensors, drive)
+    return SbotSystems(name, controller, gripper, turret, sensors, drive)

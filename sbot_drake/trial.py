@@ -4,9 +4,12 @@ pydrake never frees a diagram that holds Python systems (docs/DRAKE_NOTES.md), s
 `TrialRunner` builds one and reuses it: each trial copies a prepared template context
 (welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom,
 places the robots from the trial's seed, and steps the simulator one control period
-(0.1 s) at a time. At each control instant a record row is taken and the gripper and
-turret commands are carried out (Drake wants constraint status and joint locks changed
-between AdvanceTo() calls).
+(0.1 s) at a time, to CONTROL_LEAD (1 us) before each control instant t_k. There, in
+order, the controllers decide (their forced updates), a record row is taken, the grippers
+and turrets decide (theirs), and their weld and lock requests are copied into the plant
+(Drake wants constraint status and joint locks changed between AdvanceTo() calls); the
+next AdvanceTo then steps the plant from t_k with the new commands. The simulator handles
+no controller events: one AdvanceTo per control period, no early firing.
 
 A trial whose state turns NaN, whose bodies penetrate deeper than `params.max_penetration`
 (1 cm plus the travel of one plant step) or move
@@ -27,9 +30,9 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from sbot_drake import params
-from sbot_drake.actuators.gripper import GripperActuation
-from sbot_drake.actuators.turret import TurretActuation
-from sbot_drake.controllers.base import NUM_COMMANDS, Command
+from sbot_drake.actuators.gripper import GripperPhysics
+from sbot_drake.actuators.turret import TurretLocks
+from sbot_drake.controllers.base import CONTROL_LEAD, NUM_COMMANDS, Command, decide_together
 from sbot_drake.diagram import Simulation, build_simulation
 from sbot_drake.sbot import SENSOR_PORTS
 from sbot_drake.scenario import Scenario, check_duration, check_seed, draw_placement
@@ -130,8 +133,8 @@ class TrialRunner:
         prepare_context(world, self.context)
         self.template = self.context.Clone()
         self.simulator = Simulator(self.simulation.diagram, self.context)
-        self.gripper = GripperActuation(world, [s.gripper for s in self.simulation.sbots])
-        self.turret = TurretActuation(world)
+        self.gripper = GripperPhysics(world, [s.gripper for s in self.simulation.sbots])
+        self.turret = TurretLocks(world, [s.turret for s in self.simulation.sbots])
         self._translation_v = self._translational_velocity_indices()
 
     def _translational_velocity_indices(self) -> np.ndarray:
@@ -252,6 +255,8 @@ class TrialRunner:
         status, failure = "ok", ""
         for k in range(steps + 1):
             t = round(k * params.CONTROL_PERIOD, 9)
+            # decide at t_k, before the plant's step at t_k, all at once
+            decide_together([sbot.controller for sbot in self.simulation.sbots], self.context)
             scene = self.scene()
             command = self.commands()
             times.append(t)
@@ -270,10 +275,10 @@ class TrialRunner:
                 break
             if k == steps or (stop is not None and stop(self, k)):
                 break
-            events += [(t, i, kind, target) for i, kind, target in self.gripper.step(self.context, command)]
-            self.turret.step(self.context, command)
+            events += [(t, i, kind, target) for i, kind, target in self.gripper.decide_and_copy(self.context)]
+            self.turret.decide_and_copy(self.context)
             try:
-                self.simulator.AdvanceTo(round((k + 1) * params.CONTROL_PERIOD, 9))
+                self.simulator.AdvanceTo(round((k + 1) * params.CONTROL_PERIOD, 9) - CONTROL_LEAD)
             except RuntimeError as error:
                 status, failure = "diverged", f"solver failed at t={t:.2f} s: {error}"
                 break

@@ -2,7 +2,7 @@
 
 Physics. world.py declares one weld constraint per (gripper, target ring) pair between the
 gripper's `jaw` body and the target's turret (or the prey). The jaw hangs off the turret
-on three locked joints (x, y, yaw). To connect, `GripperActuation.step` sets those joints
+on three locked joints (x, y, yaw). To connect, `Welds.connect` sets those joints
 to the target's current pose relative to the gripping turret, so the weld is satisfied
 where the bodies already are, then switches the weld on: no snap (docs/DRAKE_NOTES.md:
 a weld switched on away from its declared pose jumps there at error/dt). Collisions
@@ -35,7 +35,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.common.value import AbstractValue
 
 from sbot_drake import params
-from sbot_drake.controllers.base import Command
+from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.scene import Scene
 from sbot_drake.world import PREY
 
@@ -76,18 +76,33 @@ def light_barrier(scene: Scene, i: int, max_misalignment: float = params.GRIPPER
 
 
 class Gripper(LeafSystem):
-    """`sbot{i}/gripper`: input "scene"; output "gripper" = [status, target, barrier].
+    """`sbot{i}/gripper`: inputs "scene" and "commands" (the robot's controller); outputs
+    "gripper" = [status, target, barrier] and "weld_request" = [the body to weld the jaw to
+    (robot index, N for the prey) or -1].
 
-    status and target live in discrete state written by `GripperActuation` between control
-    steps; barrier is 1 when `light_barrier` sees a ring between the teeth.
+    Discrete state [status, target], changed by the gripper's own update, a forced event
+    the trial runner triggers at each control instant right after the controllers decided
+    (`decide`): "close" commanded and open -> connected to the ring the closing teeth hold
+    (the light barrier with the grasp's narrower cone), or closed on nothing for one control
+    step (CLOSED_EMPTY, then open again and ready); "open" commanded while connected ->
+    open. The weld itself (constraint status, jaw pose, collision filters) is context data
+    that Drake lets only code outside the diagram change: `GripperPhysics` copies the
+    requests into the plant. barrier is 1 when `light_barrier` sees a ring between the teeth.
     """
 
     def __init__(self, robot_index: int):
         super().__init__()
         self.robot_index = robot_index
         self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
+        self._commands = self.DeclareVectorInputPort("commands", NUM_COMMANDS)
         self.state_index = self.DeclareDiscreteState(BasicVector([float(GripperStatus.OPEN), float(NO_TARGET)]))
         self.DeclareVectorOutputPort("gripper", 3, self._CalcOutput)
+        self.DeclareVectorOutputPort("weld_request", 1, self._CalcRequest, prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
+
+    def decide(self, root_context) -> None:
+        """Run this control instant's update (after the controllers')."""
+        self.ExecuteForcedEvents(self.GetMyMutableContextFromRoot(root_context), False)
 
     def barrier_target(self, context) -> int:
         """What the light barrier sees between the teeth (index or NO_TARGET)."""
@@ -97,9 +112,30 @@ class Gripper(LeafSystem):
         """What closing the teeth now would hold (index or NO_TARGET)."""
         return light_barrier(self._scene.Eval(context), self.robot_index, params.GRIPPER_MAX_MISALIGNMENT)
 
+    def status(self, context) -> tuple[GripperStatus, int]:
+        """[status, target] in this gripper's `context`."""
+        status, target = context.get_discrete_state(self.state_index).value()
+        return GripperStatus(int(status)), int(target)
+
+    def _Update(self, context, state):
+        status, target = self.status(context)
+        close = self._commands.Eval(context)[Command.GRIPPER_CLOSE] > 0.5
+        if status == GripperStatus.CLOSED_EMPTY:  # reported for one step: open and ready again
+            status, target = GripperStatus.OPEN, NO_TARGET
+        if close and status == GripperStatus.OPEN:
+            target = self.grasp_target(context)
+            status = GripperStatus.CLOSED_EMPTY if target == NO_TARGET else GripperStatus.CONNECTED
+        elif not close and status == GripperStatus.CONNECTED:
+            status, target = GripperStatus.OPEN, NO_TARGET
+        state.get_mutable_discrete_state(self.state_index).SetFromVector([float(status), float(target)])
+
     def _CalcOutput(self, context, output):
         status, target = context.get_discrete_state(self.state_index).value()
         output.SetFromVector([status, target, float(self.barrier_target(context) != NO_TARGET)])
+
+    def _CalcRequest(self, context, output):
+        status, target = self.status(context)
+        output.SetFromVector([float(target if status == GripperStatus.CONNECTED else NO_TARGET)])
 
 
 class ConnectionGraph(LeafSystem):
@@ -131,7 +167,7 @@ class ConnectionGraph(LeafSystem):
 class Welds:
     """The physics of a grasp in one root context: set the jaw joints to the target's
     relative pose, switch the (gripper, target) weld on and filter the pair's collisions;
-    and undo it. Used by GripperActuation, and by the benchmark's bare plant to replay a
+    and undo it. Used by GripperPhysics, and by the benchmark's bare plant to replay a
     trial's connections without any gripper system."""
 
     def __init__(self, world):
@@ -176,65 +212,45 @@ class Welds:
             manager.RemoveDeclaration(filter_id)
 
 
-class GripperActuation:
-    """Carries out the grippers' commands between control steps (owned by the trial runner)."""
+class GripperPhysics:
+    """Copies the grippers' weld requests into the plant of one root context (owned by the
+    trial runner): the part of a grasp Drake wants changed outside the diagram."""
 
     def __init__(self, world, grippers: list[Gripper]):
         self.world = world
         self.grippers = grippers
         self.welds = Welds(world)
+        self._applied = [NO_TARGET] * len(grippers)  # welded target per gripper in the context
 
     def reset(self) -> None:
+        """The context was reset from a template: no welds, every gripper open."""
         self.welds.reset()
-
-    def status(self, root_context, i: int) -> tuple[GripperStatus, int]:
-        gripper = self.grippers[i]
-        status, target = gripper.GetMyContextFromRoot(root_context).get_discrete_state(gripper.state_index).value()
-        return GripperStatus(int(status)), int(target)
+        self._applied = [NO_TARGET] * len(self.grippers)
 
     def statuses(self, root_context) -> np.ndarray:
         """(N, 2) array of [status, target] for every gripper."""
-        return np.array([
-            g.GetMyContextFromRoot(root_context).get_discrete_state(g.state_index).value() for g in self.grippers
-        ]).reshape(-1, 2)
+        return np.array([g.GetMyContextFromRoot(root_context).get_discrete_state(g.state_index).value()
+                         for g in self.grippers]).reshape(-1, 2)
 
-    def _set_status(self, root_context, i: int, status: GripperStatus, target: int) -> None:
-        gripper = self.grippers[i]
-        state = gripper.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(gripper.state_index)
-        state.SetFromVector([float(status), float(target)])
-
-    def step(self, root_context, commands: np.ndarray) -> list[tuple]:
-        """Apply `commands` (N x NUM_COMMANDS); returns events (i, 'connect'|'release'|'miss', target)."""
+    def decide_and_copy(self, root_context) -> list[tuple]:
+        """Run every gripper's update, then weld and release as they request. Returns the
+        events (i, 'connect'|'release'|'miss', target)."""
+        before = self.statuses(root_context)
+        for gripper in self.grippers:
+            gripper.decide(root_context)
+        after = self.statuses(root_context)
         events = []
-        current = self.statuses(root_context)
-        for i in range(self.world.num_robots):
-            close = commands[i, Command.GRIPPER_CLOSE] > 0.5
-            status, target = GripperStatus(int(current[i, 0])), int(current[i, 1])
-            if status == GripperStatus.OPEN and not close:
+        for i, gripper in enumerate(self.grippers):
+            request = int(gripper.GetOutputPort("weld_request").Eval(gripper.GetMyContextFromRoot(root_context))[0])
+            if after[i, 0] == GripperStatus.CLOSED_EMPTY:
+                events.append((i, "miss", NO_TARGET))
+            if request == self._applied[i]:
                 continue
-            if status == GripperStatus.CLOSED_EMPTY:
-                self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)
-                status = GripperStatus.OPEN
-            if close and status == GripperStatus.OPEN:
-                gripper = self.grippers[i]
-                found = gripper.grasp_target(gripper.GetMyContextFromRoot(root_context))
-                if found == NO_TARGET:
-                    self._set_status(root_context, i, GripperStatus.CLOSED_EMPTY, NO_TARGET)
-                    events.append((i, "miss", NO_TARGET))
-                else:
-                    self.connect(root_context, i, found)
-                    events.append((i, "connect", found))
-            elif not close and status == GripperStatus.CONNECTED:
-                self.release(root_context, i)
-                events.append((i, "release", target))
+            if self._applied[i] != NO_TARGET:
+                self.welds.release(root_context, i, self.welds.target_key(self._applied[i]))
+                events.append((i, "release", int(before[i, 1])))
+            if request != NO_TARGET:
+                self.welds.connect(root_context, i, self.welds.target_key(request))
+                events.append((i, "connect", request))
+            self._applied[i] = request
         return events
-
-    def connect(self, root_context, i: int, target_index: int) -> None:
-        """Weld robot i's jaw to target (robot index, or N for the prey) where it stands."""
-        self.welds.connect(root_context, i, self.welds.target_key(target_index))
-        self._set_status(root_context, i, GripperStatus.CONNECTED, target_index)
-
-    def release(self, root_context, i: int) -> None:
-        _, target_index = self.status(root_context, i)
-        self.welds.release(root_context, i, self.welds.target_key(target_index))
-        self._set_status(root_context, i, GripperStatus.OPEN, NO_TARGET)

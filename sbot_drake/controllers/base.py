@@ -32,7 +32,8 @@ class Command(enum.IntEnum):
 
 
 NUM_COMMANDS = len(Command)
-CONTROL_LEAD = 1e-6  # s: how long before each control instant the controllers update
+CONTROL_LEAD = 1e-6  # s: how long before the plant's step at each control instant the
+#   controllers, grippers and turrets decide (the trial runner advances to t_k - CONTROL_LEAD)
 
 # Sensor inputs of every controller: name -> vector size, or None for an abstract value.
 SENSOR_INPUTS: dict[str, int | None] = {
@@ -61,14 +62,14 @@ def make_commands(left=0.0, right=0.0, turret_angle=0.0, turret_free=False, grip
 class Controller(LeafSystem):
     """Base class: subclasses implement `compute(context, state) -> commands vector`.
 
-    Timing: the update runs CONTROL_LEAD (1 us) before each control instant t_k = k * 0.1 s
-    (and once at initialisation, for t = 0). Between the plant's last step before t_k and
-    its step at t_k nothing moves, so the controller reads the state at t_k, and its
-    commands drive the plant from t_k on, in every profile, with no float-rounding race
-    between k * 0.1 and the plant's n * dt (0.1 * 3 != 0.01 * 30 in binary). The trial
-    runner's gripper and turret actuation at t_k sees the same commands. `control_time`
-    gives t_k. (pydrake cannot schedule the update exactly at t_k and before the plant's
-    step: simultaneous periodic events would all read the old state.)
+    Timing: the update is a forced event that the trial runner triggers (`decide`) at every
+    control instant t_k = k * 0.1 s, CONTROL_LEAD (1 us) before the plant's step at t_k, in
+    the order controllers, then grippers and turrets (actuators/gripper.py, turret.py). The
+    simulator itself only steps the plant, one AdvanceTo per control period: between the
+    plant's last step before t_k and its step at t_k nothing moves, so the controller reads
+    the state at t_k, and its commands drive the plant from t_k on, in every profile, with no
+    float-rounding race between k * 0.1 and the plant's n * dt (0.1 * 3 != 0.01 * 30 in
+    binary). `control_time` gives t_k.
 
     `inputs`: the names of SENSOR_INPUTS the controller reads; only those become input
     ports, and the s-bot's cluster wires only those (sbot.py).
@@ -97,8 +98,11 @@ class Controller(LeafSystem):
         initial = make_commands() if initial_commands is None else initial_commands
         self._commands_state = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclareStateOutputPort("commands", self._commands_state)
-        self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, params.CONTROL_PERIOD - CONTROL_LEAD, self._Update)
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._Update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
+
+    def decide(self, root_context) -> None:
+        """Run this control instant's update alone (see `decide_together` for a team)."""
+        decide_together([self], root_context)
 
     def DeclareVectorParameter(self, name: str, default) -> int:
         """A named numeric parameter (e.g. evolved weights): context data, so trials on one
@@ -126,3 +130,24 @@ class Controller(LeafSystem):
 
     def compute(self, context, state) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
+
+
+def decide_together(controllers, root_context) -> None:
+    """Run the control instant's update of every controller as simultaneous events would:
+    each reads the state before any of them writes (one s-bot's new LED colour must not be
+    seen by another s-bot until the next instant). Each update is computed into a scratch
+    state (Drake's CalcForcedUnrestrictedUpdate), then all are written."""
+    pending = []
+    for controller in controllers:
+        context = controller.GetMyMutableContextFromRoot(root_context)
+        scratch = getattr(controller, "_scratch", None)
+        if scratch is None:
+            scratch = controller._scratch = controller.CreateDefaultContext()
+        for group in range(context.num_discrete_state_groups()):
+            scratch.get_mutable_discrete_state(group).SetFromVector(context.get_discrete_state(group).value())
+        controller.CalcForcedUnrestrictedUpdate(context, scratch.get_mutable_state())
+        pending.append((context, scratch))
+    for context, scratch in pending:
+        for group in range(context.num_discrete_state_groups()):
+            context.get_mutable_discrete_state(group).SetFromVector(scratch.get_discrete_state(group).value())
+
