@@ -3,9 +3,13 @@ commands, turned into one `Scene` that every sensor reads.
 
 Poses come straight from the generalized positions (one vector, numpy indexing), not from
 per-body transforms: planar robots' x, y, yaw joints; in 3d the chassis' floating-base
-quaternion and position. A turret's yaw is the chassis' yaw plus its two joint angles
-(motor and free bearing), exact in the planar profiles and off by less than the chassis'
-tilt (< 0.1 deg measured) in 3d.
+quaternion and position. The quaternion is normalised before use: Drake's discrete plant
+steps it as q + dt N(q) v and never renormalises it (Drake issue #14800; it normalises
+only where it uses it), so the state's norm grows (1.00 -> 1.40 in 30 s of spinning on
+the spot), and the unit-quaternion formula read from the raw state was off by up to 27 deg.
+The trial runner also renormalises the state at every control step (trial.py). A turret's
+yaw is the chassis' yaw plus its two joint angles (motor and free bearing), exact in the
+planar profiles and off by less than the chassis' tilt (< 0.1 deg measured) in 3d.
 
 Numeric parameters (set per trial by the trial runner): the noise seed and whether noise is
 on; the temperature zones (the arena's by default). Noise for all sensors of all robots is drawn once per control step, on first use
@@ -105,9 +109,10 @@ class SceneSnapshot(LeafSystem):
         if self._planar:
             xy, chassis_yaw = base[:, :2], base[:, 2]
         else:
-            w, x, y, z = base[:, 0], base[:, 1], base[:, 2], base[:, 3]
+            quaternion = base[:, :4] / np.linalg.norm(base[:, :4], axis=1, keepdims=True)
+            w, x, y, z = quaternion.T
             xy = base[:, 4:6]
-            chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0]
+            chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0] of a unit quaternion
         turret_yaw = wrap_angle(chassis_yaw + q[self._turret_q].sum(axis=1))
         chassis_yaw = wrap_angle(chassis_yaw)
         commands = np.array([port.Eval(context) for port in self._commands]).reshape(-1, NUM_COMMANDS)

@@ -133,6 +133,10 @@ class TrialRunner:
         self.gripper = GripperActuation(world, [s.gripper for s in self.simulation.sbots])
         self.turret = TurretActuation(world)
         self._translation_v = self._translational_velocity_indices()
+        # Quaternions of the free bodies (3d: chassis, prey) in the plant's q, (M, 4).
+        self._quaternion_q = np.array([b.floating_positions_start() + np.arange(4) for b in
+                                       (self.plant.get_body(i) for i in self.plant.GetFloatingBaseBodies())
+                                       if b.has_quaternion_dofs()], dtype=int).reshape(-1, 4)
 
     def _translational_velocity_indices(self) -> np.ndarray:
         """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
@@ -179,6 +183,19 @@ class TrialRunner:
         scene_context = self.simulation.scene.GetMyMutableContextFromRoot(self.context)
         self.simulation.scene.set_noise(scene_context, seed, self.scenario.noise)
         return placement
+
+    def normalise_quaternions(self) -> None:
+        """Rescale the free bodies' quaternions in the state to unit length (3d; planar has
+        none). Drake's discrete plant steps them as q + dt N(q) v without renormalising
+        (Drake issue #14800), so their norm grows with every turn: 1.00 -> 1.40 in 30 s of
+        spinning on the spot at 3 rad/s. The pose they stand for is unchanged."""
+        if not len(self._quaternion_q):
+            return
+        plant_context = self.plant.GetMyMutableContextFromRoot(self.context)
+        q = self.plant.GetPositions(plant_context)
+        quaternions = q[self._quaternion_q]
+        q[self._quaternion_q] = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+        self.plant.SetPositions(plant_context, q)
 
     # --- reading ------------------------------------------------------------------------
     def commands(self) -> np.ndarray:
@@ -272,6 +289,7 @@ class TrialRunner:
                 break
             events += [(t, i, kind, target) for i, kind, target in self.gripper.step(self.context, command)]
             self.turret.step(self.context, command)
+            self.normalise_quaternions()
             try:
                 self.simulator.AdvanceTo(round((k + 1) * params.CONTROL_PERIOD, 9))
             except RuntimeError as error:

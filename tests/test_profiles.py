@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned
+from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned, wrap
 
 PROFILES = ("planar", "fast", "3d")
 TOLERANCE = {"planar": 0.01, "fast": 0.01, "3d": 0.05}  # relative
@@ -86,6 +86,41 @@ def test_3d_robot_stays_upright():
     assert len(tilts) == step(4.0) + 1
     assert max(tilts) < 3.0
     assert np.abs(heights).max() < 2e-3
+
+
+def test_3d_long_spin_keeps_a_steady_heading():
+    # 30 s on the spot at +-6.5 rad/s. Drake's discrete plant lets a free body's quaternion
+    # grow in norm (1.40 after 30 s, Drake issue #14800); the snapshot's yaw came from the
+    # raw state and was off by up to 27 deg, its rate over 1 s wandering 2.62-3.33 rad/s.
+    # Now: the snapshot's chassis yaw equals the plant's body pose at every control step,
+    # the rate over every 1 s window is steady within 2%, and the state's quaternion stays
+    # unit length (renormalised by the trial runner every control step).
+    plant_yaw, norms = [], []
+
+    def on_step(runner, k):
+        plant = runner.plant
+        context = plant.GetMyContextFromRoot(runner.context)
+        chassis = runner.world.robots[0].chassis
+        R = plant.EvalBodyPoseInWorld(context, chassis).rotation().matrix()
+        plant_yaw.append(math.atan2(R[1, 0], R[0, 0]))
+        start = chassis.floating_positions_start()
+        norms.append(np.linalg.norm(plant.GetPositions(context)[start:start + 4]))
+
+    _, record = run_script("""
+        profile: 3d
+        duration: 30
+        noise: false
+        robots:
+          - {x: 0, y: 0, controller: {schedule: [{t: 0, left: 6.5, right: -6.5}]}}
+    """, on_step=on_step)
+    snapshot_yaw = record.poses[:, 0, 2]
+    assert np.abs(wrap(snapshot_yaw - np.array(plant_yaw))).max() < 1e-9
+    yaw = np.unwrap(snapshot_yaw)
+    window = step(1.0)
+    rates = (yaw[window:] - yaw[:-window])[step(1.0):] / 1.0  # after the first second's start-up
+    assert np.ptp(rates) < 0.02 * abs(rates.mean()), f"yaw rate {rates.min():.3f}..{rates.max():.3f} rad/s"
+    assert rates.mean() == pytest.approx(-3.0, rel=TOLERANCE["3d"])
+    assert np.abs(np.array(norms) - 1).max() < 0.01
 
 
 @pytest.mark.parametrize("profile", ["planar", "fast"])
