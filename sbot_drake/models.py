@@ -82,6 +82,10 @@ def _sphere(radius: float) -> str:
     return f"<sphere><radius>{_f(radius)}</radius></sphere>"
 
 
+def _ellipsoid(a: float, b: float, c: float) -> str:
+    return f"<ellipsoid><radii>{_f(a)} {_f(b)} {_f(c)}</radii></ellipsoid>"
+
+
 def _collision(name: str, geometry: str, pose: str, mu: float) -> str:
     return (
         f'<collision name="{name}">{pose}<geometry>{geometry}</geometry>'
@@ -177,9 +181,12 @@ def sbot_sdf(profile: str) -> str:
             f'<link name="wheel_{side}">{_pose(y=sign * params.AXLE_TRACK / 2, z=wr)}'
             + _cylinder_inertial(params.WHEEL_MASS, wr, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
             + _visual("wheel", _cylinder(wr, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
-            # A sphere touches the floor at one point under the axle; a cylinder would rock
-            # between its rim edges and make the traction sensor chatter.
-            + _collision("wheel", _sphere(wr), _pose(), params.WHEEL_FRICTION_3D)
+            # An ellipsoid, round (radius r) in the wheel's plane and as thin as the wheel
+            # across it, touches the floor at one point under the axle like a sphere (a
+            # cylinder would rock between its rim edges and make the traction sensor
+            # chatter) and stays inside the body's 0.058 m radius (a sphere of radius r
+            # reached 0.073 m). world.py lets it touch only the floor.
+            + _collision("wheel", _ellipsoid(wr, params.WHEEL_WIDTH / 2, wr), _pose(), params.WHEEL_FRICTION_3D)
             + "</link>"
             + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
             for side, sign in (("left", 1), ("right", -1))

@@ -44,7 +44,11 @@ DRIVE_FORCE_LIMIT = TRACTION_FRICTION * SBOT_MASS * GRAVITY  # 3.88 N: the most 
 # together in one direction settle near 55% of top speed [paper Sec. 4.3]:
 # 6 K_v (0.45 v_max) = F_prey  =>  K_v = F_prey / (6 * 0.45 * v_max).
 WHEEL_MASS = 0.02  # kg [choice] 3d profile: each driven wheel, part of CHASSIS_MASS
-WHEEL_WIDTH = 0.015  # m [choice] 3d profile, inertia and visual only (they touch as spheres)
+WHEEL_WIDTH = 0.015  # m [choice] 3d profile: the wheel's width; its collision shape is an
+#   ellipsoid of radii (WHEEL_RADIUS, WHEEL_WIDTH / 2, WHEEL_RADIUS), so it reaches 0.0577 m
+#   from the centre, inside the 0.058 m body (a sphere of the wheel's radius reached 0.073 m
+#   and a puller's turret pressed on it: traction 2.37 N against 3.79 N in a pulled pair);
+#   the wheels and casters collide with the floor only (world.py)
 CASTER_RADIUS = 0.008  # m [choice] 3d profile: two frictionless ball casters keep it level,
 CASTER_OFFSET = 0.04  # m [choice] ... in front of and behind the axle
 WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against the floor's

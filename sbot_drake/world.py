@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from pydrake.geometry import AddContactMaterial, CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties
+from pydrake.geometry import AddContactMaterial, CollisionFilterDeclaration, GeometrySet, HalfSpace, ProximityProperties, Role
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
@@ -250,6 +250,12 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         # wheels, casters and the prey's base touch it.
         rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
+        # The running gear (wheels on their links, casters on the chassis) touches the floor
+        # and nothing else: other bodies meet an s-bot at its ring, as in the planar model.
+        gear = [g for robot in robots for body in (robot.chassis, *(j.child_body() for j in robot.drive_joints))
+                for g in plant.GetCollisionGeometriesForBody(body)]
+        others = [g for g in scene_graph.model_inspector().GetAllGeometryIds(Role.kProximity) if g != ground and g not in gear]
+        manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(gear)).ExcludeBetween(GeometrySet(gear), GeometrySet(others)))
     return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)
 
 

@@ -1,5 +1,6 @@
 """The traction sensor (sensors/traction.py) and the treel torque readings
-(sensors/torque.py) in the planar profile, noise off.
+(sensors/torque.py) in the planar profile, noise off; action equals reaction in a pulled
+pair in the planar and 3d profiles.
 
 Hand calculation for a pull (see conftest): the puller backs away at full speed, the
 gripped robot's own servo resists, and both settle at v = v_max / 2, so the force through
@@ -19,11 +20,44 @@ PULL = K_V * V_MAX / 2  # 2.52 N
 YAWS_DEG = (0.0, 90.0, 180.0, -45.0, 150.0)
 
 
+_PULLS = {}
+
+
+def _pulls(profile: str):
+    """One trial with a pulling pair per gripped-robot yaw in YAWS_DEG, recorded up to 3 s
+    (one per profile and module)."""
+    if profile not in _PULLS:
+        _, _PULLS[profile] = run_script(pulling_pairs(YAWS_DEG, profile=profile, duration=3.0),
+                                        record=("traction", "traction4", "torques"))
+    return _PULLS[profile]
+
+
 @pytest.fixture(scope="module")
 def pulls():
-    """One trial with a pulling pair per gripped-robot yaw in YAWS_DEG, recorded at 3 s."""
-    _, record = run_script(pulling_pairs(YAWS_DEG, duration=3.0), record=("traction", "traction4", "torques"))
-    return record
+    return _pulls("planar")
+
+
+def _in_world(record, row: int, robot: int) -> np.ndarray:
+    """Robot's traction force (N) at record row `row`, rotated from its chassis frame into the world."""
+    fx, fy = record.signals["traction"][row, robot, :2]
+    yaw = record.poses[row, robot, 2]
+    return np.array([fx * math.cos(yaw) - fy * math.sin(yaw), fx * math.sin(yaw) + fy * math.cos(yaw)])
+
+
+@pytest.mark.parametrize("profile", ["planar", "3d"])
+def test_action_equals_reaction_in_a_pulled_pair(profile):
+    # The weld is the only link between puller and gripped robot: the turret of each is
+    # pulled by the other, so in the world frame the two readings are equal and opposite
+    # (within 5%) at every control step of the steady pull (2-3 s), whatever the gripped
+    # robot's yaw. In 3d the gripped robot's wheel collision spheres used to stick out of
+    # its body and the puller's turret pressed on them: 2.37 N against 3.79 N at yaw 90 deg.
+    record = _pulls(profile)
+    for pair, yaw in enumerate(YAWS_DEG):
+        for row in range(step(2.0), step(3.0) + 1):
+            puller, gripped = _in_world(record, row, 2 * pair), _in_world(record, row, 2 * pair + 1)
+            assert np.linalg.norm(gripped) > 2.0, (profile, yaw)
+            assert np.linalg.norm(puller + gripped) < 0.05 * np.linalg.norm(gripped), (
+                f"{profile}, yaw {yaw}: puller {puller}, gripped {gripped} N at t = {row / 10:.1f} s")
 
 
 @pytest.mark.parametrize("pair", range(len(YAWS_DEG)))
