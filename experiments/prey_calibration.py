@@ -1,6 +1,6 @@
 """Experiment 1 calibration: how fast do teams of s-bots move the prey? (paper Sec. 4.1, 4.3)
 
-    /work/venv/bin/python experiments/prey_calibration.py [--quick]
+    /work/venv/bin/python experiments/prey_calibration.py [--quick] [--profiles planar,fast,3d]
 
 Every team grips the prey at t = 0, turns its chassis to face +x (the light) if needed, and
 from DRIVE_START on drives +x at full speed. Prints a table and writes
@@ -17,7 +17,9 @@ experiments/results/prey_calibration.json. Formations:
 
 The 3-s-bot line also runs 60 s to check that the prey stays put (it must: 3 x 3.88 N =
 11.6 N < 13.6 N), in every profile. The planar profiles' wall time per simulated second is
-measured on the 6-around team (6 s-bots + prey, 60 s).
+measured on the 6-around team (6 s-bots + prey, 60 s). With --profiles, only those profiles
+run, and their rows replace the same profiles' rows of the existing JSON (the others and
+the wall times of profiles not run are kept).
 """
 from __future__ import annotations
 
@@ -101,7 +103,11 @@ def expected(n: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="20 s holds instead of 60 s, no 3d runs")
+    parser.add_argument("--profiles", default=None,
+                        help="comma-separated subset of planar,fast,3d (default: all; --quick: planar,fast)")
     args = parser.parse_args()
+    profiles = (tuple(args.profiles.split(",")) if args.profiles
+                else ("planar", "fast") + (() if args.quick else ("3d",)))
     hold = 20.0 if args.quick else 60.0
     slide, window = 16.0, (8.0, 16.0)  # the fast profile's welded trains settle within ~6 s
     rows = []
@@ -136,15 +142,16 @@ def main() -> None:
 
     print(f"{'team':8s} {'prof':6s} {'n':>3s} {'v cm/s':>8s} {'hand cm/s':>9s} {'paper':>6s} "
           f"{'max dx mm':>10s} {'2nd half':>10s} {'yaw deg':>8s}  (2nd half: prey speed over the 2nd half, mm/s)")
-    for profile in ("planar", "fast") + (() if args.quick else ("3d",)):
+    for profile in profiles:
         add("line3", line(3), profile, hold, (hold / 2, hold))
         add("line4", line(4), profile, slide, window)
         add("star4", around(4), profile, slide, window, PAPER["star4"])
         add("line6", line(6), profile, slide, window)
         add("around6", around(6), profile, slide, window, PAPER["around6"])
 
-    costs = {}
-    for profile in ("planar", "fast"):  # 6 s-bots + prey, 60 s simulated, best of 3
+    previous = json.loads(OUT.read_text()) if args.profiles and OUT.exists() else {"rows": [], "wall_s_per_sim_s_6_robots": {}}
+    costs = dict(previous["wall_s_per_sim_s_6_robots"])
+    for profile in [p for p in ("planar", "fast") if p in profiles]:  # 6 s-bots + prey, 60 s simulated, best of 3
         runner = TrialRunner(parse_scenario(scenario_text(around(6), profile, 60.0), "<prey_calibration>"))
         walls = []
         for _ in range(3):
@@ -158,7 +165,8 @@ def main() -> None:
                   "prey_stiction_travel_m": params.PREY_STICTION_TRAVEL,
                   "prey_velocity_gain": params.PREY_VELOCITY_GAIN, "drive_force_limit_N": params.DRIVE_FORCE_LIMIT,
                   "drive_velocity_gain": K_V, "v_max": V_MAX},
-        "rows": rows, "wall_s_per_sim_s_6_robots": costs}
+        "rows": [r for r in previous["rows"] if r["profile"] not in profiles] + rows,
+        "wall_s_per_sim_s_6_robots": costs}
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {OUT}")
