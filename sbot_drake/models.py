@@ -10,7 +10,8 @@ The s-bot (two variants of one description):
 - `sbot_planar.sdf`: world -x-> base_x -y-> base_y -yaw-> chassis (prismatic, prismatic,
   revolute joints, each later given a velocity servo: the planar treels drive).
 - `sbot_3d.sdf`: chassis is a free body resting on two driven wheels and two
-  low-friction ball casters; the wheels touch the ground with friction.
+  frictionless, softly sprung ball casters; the wheels (thin ellipsoids inside the body)
+  touch the ground with friction and carry most of the weight.
 - Both: chassis -turret_joint-> turret_base -turret_release-> turret (both revolute about z).
   turret_joint carries the turret motor; turret_release is a passive bearing kept locked
   except when the controller frees the turret (Exp. 2), so a free turret is a real free
@@ -86,11 +87,11 @@ def _ellipsoid(a: float, b: float, c: float) -> str:
     return f"<ellipsoid><radii>{_f(a)} {_f(b)} {_f(c)}</radii></ellipsoid>"
 
 
-def _collision(name: str, geometry: str, pose: str, mu: float) -> str:
+def _collision(name: str, geometry: str, pose: str, mu: float, stiffness: float = params.CONTACT_STIFFNESS) -> str:
     return (
         f'<collision name="{name}">{pose}<geometry>{geometry}</geometry>'
         f"<drake:proximity_properties>"
-        f"<drake:point_contact_stiffness>{_f(params.CONTACT_STIFFNESS)}</drake:point_contact_stiffness>"
+        f"<drake:point_contact_stiffness>{_f(stiffness)}</drake:point_contact_stiffness>"
         f"<drake:hunt_crossley_dissipation>{_f(params.CONTACT_DISSIPATION)}</drake:hunt_crossley_dissipation>"
         f"<drake:mu_dynamic>{_f(mu)}</drake:mu_dynamic><drake:mu_static>{_f(mu)}</drake:mu_static>"
         f"</drake:proximity_properties></collision>"
@@ -186,14 +187,17 @@ def sbot_sdf(profile: str) -> str:
             # cylinder would rock between its rim edges and make the traction sensor
             # chatter) and stays inside the body's 0.058 m radius (a sphere of radius r
             # reached 0.073 m). world.py lets it touch only the floor.
-            + _collision("wheel", _ellipsoid(wr, params.WHEEL_WIDTH / 2, wr), _pose(), params.WHEEL_FRICTION_3D)
+            + _collision("wheel", _ellipsoid(wr, params.WHEEL_WIDTH / 2, wr), _pose(), params.WHEEL_FRICTION_3D,
+                         params.WHEEL_STIFFNESS_3D)
             + "</link>"
             + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
             for side, sign in (("left", 1), ("right", -1))
         )
-        # Frictionless ball casters keep the chassis level; the wheels carry the drive.
+        # Frictionless ball casters keep the chassis level; the wheels carry the drive and,
+        # the casters being soft (CASTER_STIFFNESS_3D), 91% of the weight.
         casters = "".join(
-            _collision(f"caster_{name}", _sphere(params.CASTER_RADIUS), _pose(x=x, z=params.CASTER_RADIUS), 0.0)
+            _collision(f"caster_{name}", _sphere(params.CASTER_RADIUS), _pose(x=x, z=params.CASTER_RADIUS), 0.0,
+                       params.CASTER_STIFFNESS_3D)
             for name, x in (("front", params.CASTER_OFFSET), ("back", -params.CASTER_OFFSET))
         )
     else:
@@ -210,7 +214,9 @@ def sbot_sdf(profile: str) -> str:
 
 
 def prey_sdf(profile: str) -> str:
-    """The prey (Sec. 4.1): a 2310 g cylinder with the s-bots' T-ring, red LEDs."""
+    """The prey (Sec. 4.1): a 2310 g cylinder with the s-bots' T-ring, red LEDs. Planar: one
+    sphere at the rings' height on x, y, yaw joints; 3d: a free body, its cylinder for the
+    sides and small feet under its base for the floor."""
     r, h = params.PREY_RADIUS, params.PREY_HEIGHT
     visuals = (
         _visual("body", _cylinder(0.9 * r, h), _pose(z=h / 2), GREY)
@@ -228,11 +234,22 @@ def prey_sdf(profile: str) -> str:
             + _planar_base("prey")
         )
     elif profile == "3d":
+        # The sides (a cylinder, what s-bots bump into and grip) and the feet it stands on
+        # (world.py lets only the feet touch the floor).
+        rho, foot = params.PREY_FOOT_CIRCLE_3D, params.PREY_FOOT_RADIUS_3D
+        feet = "".join(
+            _collision(f"foot{k}", _sphere(foot),
+                       _pose(rho * math.cos(2 * math.pi * k / params.PREY_FEET_3D),
+                             rho * math.sin(2 * math.pi * k / params.PREY_FEET_3D), foot), params.PREY_FRICTION,
+                       params.PREY_FOOT_STIFFNESS_3D)
+            for k in range(params.PREY_FEET_3D)
+        )
         body = (
             '<link name="prey">'
             + inertial
             + visuals
-            + _collision("body", _cylinder(r, h), _pose(z=h / 2), params.PREY_FRICTION)
+            + _collision("body", _cylinder(r, h), _pose(z=h / 2), params.CONTACT_FRICTION)
+            + feet
             + "</link>"
         )
     else:

@@ -51,10 +51,18 @@ WHEEL_WIDTH = 0.015  # m [choice] 3d profile: the wheel's width; its collision s
 #   the wheels and casters collide with the floor only (world.py)
 CASTER_RADIUS = 0.008  # m [choice] 3d profile: two frictionless ball casters keep it level,
 CASTER_OFFSET = 0.04  # m [choice] ... in front of and behind the axle
+WHEEL_STIFFNESS_3D = 1.0e5  # N/m [choice] 3d profile: the wheels' point-contact stiffness
+#   (in series with the floor's GROUND_STIFFNESS: 5e4 N/m) ...
+CASTER_STIFFNESS_3D = 5.0e3  # N/m [choice] ... and the casters' (in series 4.8e3), sprung
+#   casters: standing level, the wheels carry 91% of the weight as the real treels carry all
+#   of it. With both at CONTACT_STIFFNESS (the first model) the casters carried half, the wheels
+#   slipped at 0.75 x 3.2-3.7 N = 2.4-2.8 N, below the motor's 3.88 N, and four s-bots in line
+#   pushed 10.0 N and could not move the prey (13.6 N). The chassis still tilts < 0.1 deg
 WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against the floor's
 #   0.6 Drake's combination 2 mu_a mu_b / (mu_a + mu_b) gives 0.75, so that, as in the planar
 #   model, the motor's force limit bounds the push before the two wheels slip (in 3d the
-#   casters carry part of the weight the real treels carry)
+#   casters carry the 9% of the weight the real treels carry: at 0.6 the wheels would slip
+#   at 3.5 N; at 0.75 at 4.4 N)
 PREY_MASS = 2.310  # kg [paper] Sec. 4.1
 PREY_FRICTION = TRACTION_FRICTION  # [choice] same floor: the prey resists like 3.5 s-bots
 #   (2.31 / 0.66 = 3.5), so three cannot move it and four can [paper Sec. 4.1]
@@ -107,13 +115,32 @@ PREY_YAW_STICTION_TRAVEL = PREY_YAW_FRICTION_TORQUE / (PREY_ANCHOR_STIFFNESS * P
 PREY_VELOCITY_GAIN = 2000.0  # N/(m/s) [choice] the actuators' damping: overdamps the anchor
 #   spring on the prey's mass (ratio 2000 / (2 sqrt(1.36e4 * 2.31)) = 5.7); while sliding the
 #   spring alone saturates the force, so the sliding friction is exactly mu m g
+# 3d profile: real Coulomb friction (PREY_FRICTION) of the free prey's feet on the floor.
+PREY_FEET_3D = 8  # [choice] small spheres under the prey's base, the only part of it that
+#   touches the floor (its cylinder is filtered from the floor). Resting on its cylinder the
+#   prey touched the floor at one point of its rim (Drake's point contact), rocked on it and
+#   walked: pushed alone with 11.6 N < 13.6 N it slid at 2.8 cm/s; on its feet it holds
+PREY_FOOT_CIRCLE_3D = PREY_RADIUS * 2 / 3  # m [choice] the feet's circle: their friction
+#   torque when the prey turns is mu m g 2R/3, the planar model's uniform disc
+#   (PREY_YAW_FRICTION_TORQUE); the octagon holds the prey upright against a push at ring
+#   height up to 22.7 N x 0.062 m / 0.045 m = 31 N
+PREY_FOOT_RADIUS_3D = 0.005  # m [choice]
+PREY_FOOT_STIFFNESS_3D = WHEEL_STIFFNESS_3D  # N/m [choice] each foot carries 2.8 N, each
+#   wheel ~2.9 N: with the same stiffness the prey and the s-bots rest at the same height
+#   (0.06 mm deep), so a weld made between them carries none of the prey's weight. With the
+#   feet at CONTACT_STIFFNESS the prey sank 0.1 mm deeper, the welds held 1.4 N of its weight
+#   up, its friction fell 6% and four s-bots moved it at 5.3 cm/s (now 4.8; hand 4.9)
 
 # --- contact ------------------------------------------------------------------------------
 CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
 GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: an s-bot's
-#   6.5 N weight on its wheels and casters sinks it by about 0.1 mm
+#   6.5 N weight on its wheels and casters sinks it by about 0.06 mm
 CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
 CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
+STICTION_TOLERANCE_3D = 1.0e-5  # m/s [choice] 3d profile only (MultibodyPlantConfig;
+#   planar keeps Drake's 1e-4): SAP regularises friction, so a body held below its friction
+#   limit creeps at a speed of the order of this. Three s-bots against the prey: 4.8 mm in
+#   30 s at 1e-4 (2.9 cm in 3 minutes), 0.5 mm at 1e-5; wall time unchanged
 MAX_PENETRATION = 0.01  # m: a trial with deeper penetration than this plus the step's closing
 #   travel (max_penetration below) is flagged as diverged
 MAX_SPEED = 2.0  # m/s: a body moving faster than this (13x top speed) flags divergence

@@ -172,7 +172,7 @@ def make_prey_anchor(world: World) -> SymbolicVectorSystem:
 
 
 def _add_ground(plant):
-    """3d profile only: the floor the wheels, casters and the prey rest on. Returns its id."""
+    """3d profile only: the floor the wheels, casters and the prey's feet rest on. Returns its id."""
     properties = ProximityProperties()
     AddContactMaterial(
         dissipation=params.CONTACT_DISSIPATION,
@@ -203,6 +203,8 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         # sensors read at 10 Hz are computed from the current state when evaluated.
         use_sampled_output_ports=sampled_outputs,
     )
+    if profile == "3d":  # Drake's default (1e-4 m/s) in the planar profiles
+        config.stiction_tolerance = params.STICTION_TOLERANCE_3D
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = Parser(plant)
     arena = scenario.arena_model()
@@ -247,14 +249,18 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(parts)))
     if ground is not None:
         # The rings' spheres stand for vertical cylinders and dip below the floor; only
-        # wheels, casters and the prey's base touch it.
+        # wheels, casters and the prey's feet touch it (the prey's cylinder would touch it
+        # at one point of its rim and rock: docs/CHOICES.md, "3d profile").
+        inspector = scene_graph.model_inspector()
         rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
+        if prey_body is not None:
+            rings += [g for g in collision_geometries[PREY] if inspector.GetName(g).endswith("::body")]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
         # The running gear (wheels on their links, casters on the chassis) touches the floor
         # and nothing else: other bodies meet an s-bot at its ring, as in the planar model.
         gear = [g for robot in robots for body in (robot.chassis, *(j.child_body() for j in robot.drive_joints))
                 for g in plant.GetCollisionGeometriesForBody(body)]
-        others = [g for g in scene_graph.model_inspector().GetAllGeometryIds(Role.kProximity) if g != ground and g not in gear]
+        others = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if g != ground and g not in gear]
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(gear)).ExcludeBetween(GeometrySet(gear), GeometrySet(others)))
     return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)
 

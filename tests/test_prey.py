@@ -8,6 +8,11 @@ While the prey slides, n s-bots pulling in line at K_v (v_max - v) each hold it 
     n K_v (v_max - v) = F  =>  v = v_max - F / (n K_v): 4 -> 4.88 cm/s, 6 -> 8.25 cm/s.
 Below F the anchor spring (stiffness F / PREY_STICTION_TRAVEL) yields elastically by
 n F_max / k: 3 -> 0.86 mm, and the prey stays there (no creep).
+
+In the 3d profile the same F is real Coulomb friction of the prey's feet on the floor, and
+F_max the drive's motor limit with the wheels carrying ~92% of the weight (docs/CHOICES.md,
+"3d profile"); the same checks hold within 5% (SAP's friction is regularised: below F the
+prey creeps at ~0.02 mm/s).
 """
 import math
 
@@ -81,17 +86,34 @@ def test_three_cannot_move_the_prey(profile, duration):
     assert np.abs(record.prey[:, 1:]).max() < 1e-5
 
 
+def test_three_cannot_move_the_prey_in_3d():
+    # Real friction on the floor: 11.7 N of push against 13.6 N. Before the 3d fixes the
+    # prey, resting on one rim point of its cylinder, rocked forward at 1.9 cm/s (55 cm in
+    # 30 s). Measured now: 0.5 mm in 30 s, 0.23 mm of it in the second half.
+    record = _run(_line(3), "3d", 30.0)
+    moved = np.linalg.norm(record.prey[:, :2] - record.prey[0, :2], axis=1)
+    assert moved.max() < 0.02  # the issue's bound
+    assert moved[-1] - moved[step(15.0)] < 1e-3  # no creep to speak of: < 1 mm in 15 s
+    assert abs(record.prey[-1, 1]) < 1e-4 and abs(record.prey[-1, 2]) < 1e-3
+
+
 @pytest.mark.parametrize("profile, formation, window", [
     ("planar", "line", (3.0, 6.0)),
     ("planar", "star", (3.0, 6.0)),
     # The fast profile's welds stretch under load (docs/CHOICES.md): a train of four
     # settles only after ~6 s, so the fast case is the star (all grip the prey directly).
     ("fast", "star", (3.0, 6.0)),
+    # 3d: measured 4.76 (line) and 4.70 cm/s (star) against 4.875 (wheel slip, SAP's
+    # regularised friction); before the 3d fixes the star's chassis could not turn to +x.
+    ("3d", "line", (3.0, 6.0)),
+    ("3d", "star", (3.0, 6.0)),
 ])
 def test_four_slide_the_prey_at_the_hand_calculated_speed(profile, formation, window):
     robots = _line(4) if formation == "line" else _star(4)
     record = _run(robots, profile, window[1])
-    assert _prey_speed(record, *window) == pytest.approx(V_MAX - F / (4 * K_V), rel=0.02)
+    tolerance = 0.05 if profile == "3d" else 0.02
+    assert _prey_speed(record, *window) == pytest.approx(V_MAX - F / (4 * K_V), rel=tolerance)
+    assert np.abs(wrap(record.poses[-1, :, 2])).max() < math.radians(2)  # every chassis faces +x
 
 
 def test_six_in_line_slide_the_prey_at_55_percent_of_top_speed():
