@@ -91,7 +91,7 @@ def test_3d_robot_stays_upright():
 def test_3d_long_spin_keeps_a_steady_heading():
     # 30 s on the spot at +-6.5 rad/s. Drake's discrete plant lets a free body's quaternion
     # grow in norm (1.40 after 30 s, Drake issue #14800); the snapshot's yaw came from the
-    # raw state and was off by up to 27 deg, its rate over 1 s wandering 2.62-3.33 rad/s.
+    # raw state and was off by up to 29 deg, its rate over 1 s wandering 2.1-3.9 rad/s.
     # Now: the snapshot's chassis yaw equals the plant's body pose at every control step,
     # the rate over every 1 s window is steady within 2%, and the state's quaternion stays
     # unit length (renormalised by the trial runner every control step).
