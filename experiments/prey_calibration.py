@@ -1,6 +1,6 @@
 """Experiment 1 calibration: how fast do teams of s-bots move the prey? (paper Sec. 4.1, 4.3)
 
-    /work/venv/bin/python experiments/prey_calibration.py [--quick] [--profiles planar,fast,3d]
+    python experiments/prey_calibration.py [--quick] [--profiles planar,fast,3d]
 
 Every team grips the prey at t = 0, turns its chassis to face +x (the light) if needed, and
 from DRIVE_START on drives +x at full speed. Prints a table and writes

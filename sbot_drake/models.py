@@ -30,8 +30,9 @@ from pathlib import Path
 from sbot_drake import params
 from sbot_drake.arenas import ARENAS, Arena
 
-MODELS_DIR = Path(__file__).resolve().parent.parent / "models"
-SDF_DIR = MODELS_DIR / "sdf"
+# Where `sbot-drake models` writes by default: models/sdf/ under the current folder (in a
+# checkout of the repository, the committed files; never inside an installed package).
+SDF_DIR = Path("models") / "sdf"
 
 TINY_MASS = 1e-3  # kg: bookkeeping links of the planar base and the jaw
 TINY_INERTIA = 1e-7  # kg m^2

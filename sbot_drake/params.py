@@ -5,7 +5,7 @@ from it by `sbot_drake.models` (a test checks that the committed files match), a
 sensors, actuators and controllers read it. Sources:
 
 - [paper]  Tuci et al. 2006, "Cooperation Through Self-Assembly in Multi-Robot Systems".
-- [specs]  s-bot hardware (Mondada et al. 2004), as summarised in shared/REFERENCE.md sec. 1.
+- [specs]  s-bot hardware (Mondada et al. 2004), as summarised in docs/PAPER.md.
 - [choice] the paper is silent; the reason for the value is given beside it. These choices
            are also listed, with their justification, in docs/CHOICES.md.
 

@@ -1,7 +1,8 @@
 """The physical world: one MultibodyPlant + SceneGraph holding the s-bots, the prey and the arena.
 
-`add_world(builder, scenario)` parses the models of `models/sdf/`, adds the drive, turret and
-prey-friction actuators (SAP's implicit PD actuators whose effort saturates: velocity servos
+`add_world(builder, scenario)` parses the SDF models that `sbot_drake.models` writes from
+params.py (generated in memory: the same text as the committed `models/sdf/` files, which a
+test keeps equal), adds the drive, turret and prey-friction actuators (SAP's implicit PD actuators whose effort saturates: velocity servos
 for the drives, springs towards a stick-slip anchor for the prey, see docs/CHOICES.md),
 declares one weld constraint per (gripper, target ring) pair, and returns a `World` of
 handles. Nothing here knows about sensors or controllers.

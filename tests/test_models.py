@@ -1,12 +1,16 @@
 """The SDF models (models.py): the committed files are exactly what params.py writes, and
 every one loads into a MultibodyPlant with the masses and joints params.py gives.
 """
+from pathlib import Path
+
 import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from sbot_drake import params
-from sbot_drake.models import SDF_DIR, TINY_MASS, all_model_files, write_models
+from sbot_drake.models import TINY_MASS, all_model_files, write_models
+
+SDF_DIR = Path(__file__).resolve().parent.parent / "models" / "sdf"  # the committed files
 
 FILES = all_model_files()
 
