@@ -32,73 +32,11 @@ from pathlib import Path
 import numpy as np
 
 from sbot_drake import params
+from sbot_drake.experiment1.calibration import F_PREY, K_V, PAPER, V_MAX, around, expected, line, run, scenario_text, speed
 from sbot_drake.scenario import parse_scenario
 from sbot_drake.trial import TrialRunner
 
-R = params.SBOT_RADIUS
-GAP = 0.010  # m: ring edge 10 mm in front of the gripper's body edge (light barrier window)
-PREY_DISTANCE = params.PREY_RADIUS + R + GAP  # gripper centre to prey centre
-GRIP_DISTANCE = 2 * R + GAP  # gripper centre to gripped s-bot centre
-DRIVE_START = 2.0  # s
-V_MAX = params.MAX_LINEAR_SPEED
-K_V = params.DRIVE_VELOCITY_GAIN
-F_PREY = params.PREY_FRICTION_FORCE
 OUT = Path(__file__).parent / "results" / "prey_calibration.json"
-PAPER = {"star4": 0.01, "around6": 0.082}  # m/s: Sec. 4.3 (star of four ~1 cm/s; six self-assembled 8.2 cm/s)
-
-
-def _robot(x, y, yaw_deg, turret_deg=None) -> str:
-    """An s-bot that closes its gripper at t = 0, turns its turret to `turret_deg` relative
-    to the chassis from 0.2 s on (the held turret stays, the chassis turns under it), and
-    drives forward at full speed from DRIVE_START on."""
-    turret = "" if turret_deg is None else f", turret_deg: {turret_deg:.4f}"
-    schedule = (f"[{{t: 0, gripper: close}}, {{t: 0.2, gripper: close{turret}}}, "
-                f"{{t: {DRIVE_START}, left: 6.5, right: 6.5, gripper: close{turret}}}]")
-    return f"  - {{x: {x:.6f}, y: {y:.6f}, yaw_deg: {yaw_deg:.4f}, controller: {{schedule: {schedule}}}}}"
-
-
-def line(n: int) -> list[str]:
-    """n s-bots in a train behind the prey, facing +x, each gripping the body in front."""
-    return [_robot(-PREY_DISTANCE - k * GRIP_DISTANCE, 0.0, 0.0) for k in range(n)]
-
-
-def around(n: int) -> list[str]:
-    """n s-bots at equal angles around the prey (the first on +x), facing +x, grippers on it."""
-    robots = []
-    for k in range(n):
-        theta = 2 * math.pi * k / n
-        facing = math.degrees((theta + 2 * math.pi) % (2 * math.pi) - math.pi)  # towards the prey
-        robots.append(_robot(PREY_DISTANCE * math.cos(theta), PREY_DISTANCE * math.sin(theta), facing, facing))
-    return robots
-
-
-def scenario_text(robots: list[str], profile: str, duration: float) -> str:
-    return (f"profile: {profile}\nduration: {duration}\nnoise: false\nprey: {{x: 0, y: 0}}\nrobots:\n"
-            + "\n".join(robots) + "\n")
-
-
-def run(robots: list[str], profile: str = "planar", duration: float = 8.0):
-    runner = TrialRunner(parse_scenario(scenario_text(robots, profile, duration), "<prey_calibration>"))
-    record = runner.run()
-    if not record.ok:
-        raise RuntimeError(record.failure)
-    if len(record.final_edges) != len(robots):
-        raise RuntimeError(f"only {len(record.final_edges)} of {len(robots)} connections: {record.final_edges}")
-    return record
-
-
-def speed(record, t0: float, t1: float) -> float:
-    """Mean prey speed between t0 and t1 (m/s), from its displacement."""
-    k0, k1 = (round(t / params.CONTROL_PERIOD) for t in (t0, t1))
-    return float(np.linalg.norm(record.prey[k1, :2] - record.prey[k0, :2]) / (t1 - t0))
-
-
-def expected(n: int) -> float:
-    """Hand calculation for n s-bots pulling in line (m/s): 0 if they cannot overcome friction."""
-    if n * params.DRIVE_FORCE_LIMIT <= F_PREY:
-        return 0.0
-    return V_MAX - F_PREY / (n * K_V)
-
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])

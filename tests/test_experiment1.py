@@ -195,3 +195,15 @@ def test_connected_counts_only_s_bots_chained_to_the_prey():
     rows[3] = [C, 1]  # now 3 grips 1: 2 and 3 join the chain
     np.testing.assert_array_equal(chained_to_prey(rows), [True, True, True, True])
     assert chained_to_prey(np.stack([rows, rows]))[1].all()  # works over time steps too
+
+
+def test_model_properties_are_measured_in_the_physics():
+    from sbot_drake.experiment1 import report
+    from sbot_drake.experiment1.calibration import expected, model_properties
+
+    p = model_properties("planar")
+    assert p["star_speed"] == pytest.approx(expected(4), rel=0.1)  # no formation loss in this model
+    assert p["line6_speed"] == pytest.approx(expected(6), rel=0.05)  # the K_v calibration
+    assert p["line3_displacement"] < 0.002  # three cannot move it
+    table = report.model_table(p["star_speed"], p["line6_speed"], p["line3_displacement"], "planar")
+    assert f"{100 * p['star_speed']:.2f} cm/s" in table and "by construction" in table

@@ -165,6 +165,11 @@ def _transport(args) -> int:
     # name -> (configuration, output folder)
     plan = {name: (dataclasses.replace(base, start_rule=CONFIGURATIONS[name][0], disabled=CONFIGURATIONS[name][1]),
                    out / name if args.compare else out) for name in names}
+    from sbot_drake.experiment1.calibration import model_properties
+
+    properties = model_properties(args.profile)
+    model = report.model_table(properties["star_speed"], properties["line6_speed"], properties["line3_displacement"],
+                               args.profile)
     for name, (config, folder) in plan.items():
         results = run_trials(config, folder, progress=_trial_progress(name, started), command=command,
                              backend=args.backend, address=args.address)
@@ -176,8 +181,8 @@ def _transport(args) -> int:
                            folder / "prey_paths.png", label)
         table, summary = report.paper_table(rows)
         (folder / "results.md").write_text(f"# Experiment 1, {label}: paper vs ours\n\nseed {args.seed}, "
-                                           f"{args.trials} trials\n\n{table}")
-        (folder / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+                                           f"{args.trials} trials\n\n{table}\n{model}")
+        (folder / "summary.json").write_text(json.dumps({**summary, "model_properties": properties}, indent=1) + "\n")
         print(f"{name}:\n{table}", flush=True)
     figures.figure_6a(out / "fig6a.png")
     if args.compare:

@@ -5,15 +5,22 @@ configurations (start rules, a disabled s-bot) on the same start configurations.
 """
 from __future__ import annotations
 
-import json
 import math
-from pathlib import Path
 
 import numpy as np
 
 from sbot_drake import params
 
-CALIBRATION = Path(__file__).resolve().parents[2] / "experiments" / "results" / "prey_calibration.json"
+# Rows whose value follows from how the model was built rather than from the trials: what
+# the README's analysis says about each (issue: tables that say what was measured).
+BY_CONSTRUCTION = {
+    "failed connections": "by construction: with this gripper's barrier window and grasp cone every grasp "
+                          "the barrier allows holds (params.GRIPPER_BARRIER_FIELD), so no connection fails",
+    "transport failures after full assembly": "helped by construction: stalled s-bots resume together on a 2 s beat of "
+                                              "the trial clock (params.RECOVERY_BEAT), which real s-bots lack",
+    "mean transport speed": "partly by construction: the drive gain K_v is calibrated so that six s-bots pulling "
+                            "in line settle at 55% of top speed; the shortfall is the outcome",
+}
 
 
 def _finite(values) -> np.ndarray:
@@ -49,16 +56,6 @@ def summarize(rows: list[dict]) -> dict:
     }
 
 
-def _star_speed() -> str:
-    """The planar star-of-four prey speed measured by experiments/prey_calibration.py."""
-    try:
-        rows = json.loads(CALIBRATION.read_text())["rows"]
-        (row,) = [r for r in rows if r["formation"] == "star4" and r["profile"] == "planar"]
-        return f"{row['speed_cm_s']:.2f} cm/s (planar; `python experiments/prey_calibration.py`)"
-    except (OSError, ValueError, KeyError, TypeError):
-        return "not measured (run experiments/prey_calibration.py)"
-
-
 def paper_table(rows: list[dict]) -> tuple[str, dict]:
     """Markdown table: every figure of docs/PAPER.md's Experiment 1, the paper's value and ours."""
     s = summarize(rows)
@@ -79,11 +76,29 @@ def paper_table(rows: list[dict]) -> tuple[str, dict]:
         ("successful transports", "25 / 30", f"{s['successes']} / {n}"),
         ("mean transport speed", "8.20 cm/s, ~55% of one unloaded s-bot's 15 cm/s",
          f"{speed:.2f} +- {s['transport_speed_sd']:.2f} cm/s, {100 * ratio:.0f}%"),
-        ("4 s-bots in star formation", "~1 cm/s (8x slower)", _star_speed()),
         ("trials blocked by an unconnected s-bot in view (Sec. 4.4)", "4 (trials 3, 12, 18, 29)", f"{s['blocked_trials']}"),
     ]
-    table = "| figure | paper | ours |\n|---|---|---|\n" + "\n".join(f"| {a} | {b} | {c} |" for a, b, c in lines)
+    table = "| figure | paper | ours | how ours arises |\n|---|---|---|---|\n" + "\n".join(
+        f"| {a} | {b} | {c} | {BY_CONSTRUCTION.get(a, 'outcome of the trials')} |" for a, b, c in lines)
     return table + "\n", s
+
+
+def model_table(star_speed: float, line6_speed: float, line3_displacement: float, profile: str) -> str:
+    """Markdown table of model properties measured by the same command on scripted teams
+    (experiment1/calibration.py), kept apart from the trials' outcomes. Speeds in m/s,
+    displacement in m."""
+    v_max = params.MAX_LINEAR_SPEED
+    rows = [
+        ("4 s-bots in a star pull the prey", "~1 cm/s (8x slower than six)", f"{100 * star_speed:.2f} cm/s",
+         "measured: no loss from a formation's geometry in this model"),
+        ("6 s-bots in line pull the prey", "(8.20 cm/s self-assembled, ~55%)",
+         f"{100 * line6_speed:.2f} cm/s ({100 * line6_speed / v_max:.0f}%)", "by construction: K_v calibrated on this team"),
+        ("3 s-bots in line, 30 s", "cannot move the prey", f"moved it {1000 * line3_displacement:.1f} mm",
+         "measured: friction 13.6 N against 3 x 3.88 N"),
+    ]
+    return (f"Model properties ({profile} profile, scripted teams gripping the prey, measured by this command; not "
+            "outcomes of the trials above)\n\n| property | paper | ours | note |\n|---|---|---|---|\n"
+            + "\n".join(f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows) + "\n")
 
 
 def rule_table(runs: dict[str, list[dict]]) -> tuple[str, dict]:
