@@ -141,10 +141,10 @@ def _poses(case: Case) -> list[tuple[float, float, float]]:
 
 def scenario_for(case: Case, sim_s: float):
     """The case's Scenario, validated (no overlaps), lasting `sim_s` s."""
-    from sbot_drake.scenario import ControllerSpec, PreySpec, RobotSpec, Scenario, validate
+    from sbot_drake.scenario import PreySpec, RobotSpec, Scenario, Scripted, validate
 
     robots = [
-        RobotSpec(x=x, y=y, yaw_deg=yaw, controller=ControllerSpec(schedule=_schedule(i, sim_s)))
+        RobotSpec(x=x, y=y, yaw_deg=yaw, controller=Scripted(schedule=_schedule(i, sim_s)))
         for i, (x, y, yaw) in enumerate(_poses(case))
     ]
     scenario = Scenario(

@@ -21,7 +21,7 @@ from sbot_drake.actuators.gripper import ConnectionGraph
 from sbot_drake.controllers.base import make_commands
 from sbot_drake.sbot import SbotSystems, add_sbot
 from sbot_drake.scenario import Scenario
-from sbot_drake.snapshot import SceneSnapshot
+from sbot_drake.scene_snapshot import SceneSnapshot
 from sbot_drake.world import World, add_world, make_prey_anchor
 
 
@@ -59,7 +59,7 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
     _fix_prey(builder, world)
     sbots = []
     for i, spec in enumerate(scenario.controllers()):
-        sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"))
+        sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"), disabled=i in scenario.disabled_robots)
         builder.Connect(sbot.controller.GetOutputPort("commands"), scene.GetInputPort(f"{sbot.name}_commands"))
         sbots.append(sbot)
     connections = builder.AddSystem(ConnectionGraph([sbot.name for sbot in sbots]))

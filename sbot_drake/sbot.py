@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from sbot_drake.actuators.drive import add_drive
 from sbot_drake.actuators.gripper import Gripper
 from sbot_drake.actuators.turret import Turret
-from sbot_drake.controllers import REGISTRY
+from sbot_drake.controllers import make_controller
 from sbot_drake.sensors.camera import Camera
 from sbot_drake.sensors.features import FeatureExtraction
 from sbot_drake.sensors.light import LightSensors
@@ -57,8 +57,9 @@ class SbotSystems:
     drive: object
 
 
-def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems:
-    """Add robot i's cluster to `builder`, wired to the plant and to `scene_port`."""
+def add_sbot(builder, world, i: int, controller_spec, scene_port, disabled: bool = False) -> SbotSystems:
+    """Add robot i's cluster to `builder`, wired to the plant and to `scene_port`; a
+    `disabled` robot never moves (controllers.make_controller)."""
     plant = world.plant
     robot = world.robots[i]
     name = robot.name
@@ -86,7 +87,7 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port) -> SbotSystems
     builder.Connect(plant.get_state_output_port(robot.instance), sensors["traction"].GetInputPort("robot_state"))
     builder.Connect(plant.get_net_actuation_output_port(robot.instance), sensors["torques"].GetInputPort("actuation"))
 
-    controller = named(REGISTRY[controller_spec.kind](i, controller_spec), "controller")
+    controller = named(make_controller(i, controller_spec, disabled), "controller")
     for port_name, (role, port) in SENSOR_PORTS.items():
         if controller.HasInputPort(port_name):  # only what the controller reads
             builder.Connect(sensors[role].GetOutputPort(port), controller.GetInputPort(port_name))

@@ -23,7 +23,7 @@ import math
 import typing
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, Union
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_data, yaml_load_typed
@@ -31,6 +31,7 @@ from pydrake.common.yaml import yaml_load_data, yaml_load_typed
 from sbot_drake import params
 from sbot_drake.arenas import ARENAS, Arena, LightSource, Wall, Zone
 from sbot_drake.scene import Colour
+from sbot_drake.signals import START_RULES
 
 PROFILES = {
     # name: (plant time step in s, base model)
@@ -64,22 +65,36 @@ class ScheduleStep:
 
 
 @dataclass
-class ControllerSpec:
-    """Which controller drives a robot. `kind` names a registered controller
-    (sbot_drake.controllers.REGISTRY): 'scripted' plays `schedule`; 'modular' is
-    Experiment 1's assembly + transport controller, with the perceptron's 15 `weights`
-    (empty: the evolved weights shipped in sbot_drake/data) and the transport module's
-    `start_rule` ('paper' or 'collective', controllers/transport.py); 'disabled' is an
-    s-bot that never moves (ring blue); 'ctrnn' is Experiment 2's evolved network, read from
-    the `genotype` file (a path, relative to the working folder)."""
+class Scripted:
+    """A scripted controller (demos, tests): plays `schedule`. The default: in a scenario
+    file an untagged `controller: {schedule: [...]}` is this one."""
 
-    kind: str = "scripted"
     schedule: List[ScheduleStep] = field(default_factory=lambda: [ScheduleStep()])
+
+
+@dataclass
+class Modular:
+    """Experiment 1's assembly + transport controller (`!Modular`): the perceptron's 15
+    `weights` (empty: the evolved weights shipped in sbot_drake/data) and the transport
+    module's `start_rule` ('paper', 'collective' or 'hold', controllers/transport.py)."""
+
     weights: List[float] = field(default_factory=list)
     start_rule: str = "paper"
-    genotype: str = ""  # 'ctrnn': path to an Experiment 2 genotype or parameters file, or a
-    #   run folder (its best) (empty: a network
-    #   that stands still, e.g. for a caller that sets the "ctrnn" parameter itself)
+
+
+@dataclass
+class Ctrnn:
+    """Experiment 2's evolved network (`!Ctrnn`), read from `genotype`: a genotype or
+    parameters file, or a run folder (its best); a path relative to the working folder.
+    Empty: a network that stands still (for a caller that sets the "ctrnn" parameter)."""
+
+    genotype: str = ""
+
+
+# Which controller drives a robot: a typed union dispatched on type (controllers/__init__.py),
+# written in scenario files with a YAML tag, e.g. `controller: !Modular {start_rule: paper}`.
+ControllerSpec = Union[Scripted, Modular, Ctrnn]
+CONTROLLER_TAGS = {spec.__name__: spec for spec in typing.get_args(ControllerSpec)}
 
 
 @dataclass
@@ -89,7 +104,7 @@ class RobotSpec:
     x: float = 0.0
     y: float = 0.0
     yaw_deg: float = 0.0
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    controller: ControllerSpec = field(default_factory=Scripted)
 
 
 @dataclass
@@ -117,7 +132,7 @@ class RandomRobots:
     y_max: float = 1.0
     points: List[PointSpec] = field(default_factory=list)
     yaws_deg: List[float] = field(default_factory=list)
-    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    controller: ControllerSpec = field(default_factory=Scripted)
 
 
 @dataclass
@@ -186,11 +201,10 @@ class Scenario:
         return len(self.robots) + sum(group.count for group in self.random_robots)
 
     def controllers(self) -> list[ControllerSpec]:
-        """Controller of every robot in index order: listed robots, then random groups."""
+        """Controller of every robot in index order: listed robots, then random groups
+        (a disabled robot's spec is listed too; `disabled_robots` says it never moves)."""
         listed = [robot.controller for robot in self.robots]
-        specs = listed + [g.controller for g in self.random_robots for _ in range(g.count)]
-        return [dataclasses.replace(spec, kind="disabled") if i in self.disabled_robots else spec
-                for i, spec in enumerate(specs)]
+        return listed + [g.controller for g in self.random_robots for _ in range(g.count)]
 
     def arena_model(self) -> Arena:
         """The named arena plus this scenario's extra walls, lights and zones."""
@@ -209,6 +223,16 @@ def _type_error(data, schema, where: str) -> Optional[str]:
     Drake's loader reports some type errors without the field ("could not convert string
     to float"); this walk finds the field so the message can name it.
     """
+    if typing.get_origin(schema) is typing.Union and type(None) not in typing.get_args(schema):
+        # a tagged union of dataclasses (controller specs): the YAML tag picks the member
+        members = {member.__name__: member for member in typing.get_args(schema)}
+        if isinstance(data, dict):
+            tag = str(data.get("_tag", "")).lstrip("!")
+            if tag and tag not in members:
+                return (f"{where}: unknown controller !{tag}; choose one of "
+                        f"{', '.join('!' + name for name in members)} (untagged: {next(iter(members))})")
+            schema = members[tag] if tag else next(iter(members.values()))
+            data = {k: v for k, v in data.items() if k != "_tag"}
     if typing.get_origin(schema) is typing.Union:  # Optional[T]
         if data is None:
             return None
@@ -217,6 +241,9 @@ def _type_error(data, schema, where: str) -> Optional[str]:
         if not isinstance(data, dict):
             return f"{where or 'scenario'}: expected a mapping, not {data!r}"
         hints = typing.get_type_hints(schema)
+        unknown = sorted(set(data) - set(hints) - {"_tag"})
+        if unknown:
+            return f"{where or 'scenario'}: unknown field {unknown[0]!r} ({schema.__name__} has {', '.join(hints)})"
         for name, value in data.items():
             if name in hints:
                 problem = _type_error(value, hints[name], f"{where}.{name}" if where else name)
@@ -264,25 +291,21 @@ def load_scenario(path: str | Path) -> Scenario:
 
 
 def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
-    from sbot_drake.controllers import REGISTRY
+    if isinstance(spec, Modular):
+        if spec.start_rule not in START_RULES:
+            raise ScenarioError(f"{source}: {where}.controller.start_rule: unknown rule {spec.start_rule!r}; choose one of {', '.join(START_RULES)}")
+        if spec.weights and len(spec.weights) != 15:
+            raise ScenarioError(f"{source}: {where}.controller.weights: the assembly perceptron needs 15 weights, not {len(spec.weights)}")
+        return
+    if isinstance(spec, Ctrnn):
+        if spec.genotype:
+            from sbot_drake.experiment2.genotype import load_network  # a file reader; no controller
 
-    if spec.kind not in REGISTRY:
-        raise ScenarioError(f"{source}: {where}.controller.kind: unknown controller {spec.kind!r}; choose one of {', '.join(sorted(REGISTRY))}")
-    from sbot_drake.controllers.transport import START_RULES
-
-    if spec.start_rule not in START_RULES:
-        raise ScenarioError(f"{source}: {where}.controller.start_rule: unknown rule {spec.start_rule!r}; choose one of {', '.join(START_RULES)}")
-    if spec.genotype and spec.kind != "ctrnn":
-        raise ScenarioError(f"{source}: {where}.controller.genotype: only the 'ctrnn' controller reads a genotype")
-    if spec.kind == "ctrnn" and spec.genotype:
-        from sbot_drake.experiment2.genotype import load_network
-
-        try:
-            load_network(spec.genotype)
-        except (OSError, ValueError) as error:  # GenotypeError, CheckpointError
-            raise ScenarioError(f"{source}: {where}.controller.genotype: {error}") from None
-    if spec.weights and len(spec.weights) != 15:
-        raise ScenarioError(f"{source}: {where}.controller.weights: the assembly perceptron needs 15 weights, not {len(spec.weights)}")
+            try:
+                load_network(spec.genotype)
+            except (OSError, ValueError) as error:  # GenotypeError, CheckpointError
+                raise ScenarioError(f"{source}: {where}.controller.genotype: {error}") from None
+        return
     for k, step in enumerate(spec.schedule):
         here = f"{where}.controller.schedule[{k}]"
         if step.gripper not in ("open", "close"):
@@ -295,7 +318,7 @@ def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
             raise ScenarioError(f"{source}: {here}.t: schedule times must not decrease")
 
 
-MAX_SEED = 2**53  # seeds travel through a float64 numeric parameter (snapshot.py)
+MAX_SEED = 2**53  # seeds travel through a float64 numeric parameter (scene_snapshot.py)
 
 
 def check_seed(seed: int, where: str) -> None:

@@ -2,7 +2,7 @@
 
 The `Scene` is a plain-numpy picture of everything a sensor needs (robot poses, LED colours,
 loudspeakers, the prey, walls, lights, temperature zones) taken from the MultibodyPlant's
-state by `sbot_drake.snapshot.SceneSnapshot`. Sensors are pure functions of a `Scene`, so
+state by `sbot_drake.scene_snapshot.SceneSnapshot`. Sensors are pure functions of a `Scene`, so
 each can be tested against a hand calculation without building a plant.
 
 Frames and units: world frame W with z up; positions in metres, angles in radians,

@@ -30,8 +30,7 @@ from sbot_drake import params
 from sbot_drake.arenas import Arena
 from sbot_drake.models import arena_sdf, prey_sdf, sbot_sdf
 from sbot_drake.scenario import Scenario
-
-PREY = "prey"  # target key of the prey in World.welds
+from sbot_drake.signals import PREY  # noqa: F401 - the prey's key among weld targets, re-exported
 
 
 @dataclass

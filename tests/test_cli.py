@@ -66,7 +66,7 @@ BAD_SCENARIOS = {
     "wrong type": ("robots: [{x: abc, y: 0}]", "x"),
     "negative count": ("robots: [{x: 0, y: 0}]\nrandom_robots: [{count: -2}]", "random_robots[0].count"),
     "overlapping robots": ("robots: [{x: 0, y: 0}, {x: 0.05, y: 0}]", "robots[0] (sbot0) overlaps robots[1] (sbot1)"),
-    "unknown controller": ("robots: [{x: 0, y: 0, controller: {kind: neural}}]", "robots[0] (sbot0).controller.kind"),
+    "unknown controller": ("robots: [{x: 0, y: 0, controller: !Neural {}}]", "robots[0].controller: unknown controller !Neural"),
     "unknown profile": ("profile: 2d\nrobots: [{x: 0, y: 0}]", "profile"),
 }
 

@@ -39,7 +39,7 @@ def _ring(count: int, prey_x: float, first_deg: float = 0.0, step_deg: float = N
     for k in range(count):
         a = math.radians(first_deg + k * step_deg)
         robots.append(f"  - {{x: {prey_x + distance * math.cos(a):.4f}, y: {distance * math.sin(a):.4f}, "
-                      f"yaw_deg: {math.degrees(a) + 180:.2f}, controller: {{kind: modular, start_rule: {rule}, weights: {WEIGHTS_YAML}}}}}")
+                      f"yaw_deg: {math.degrees(a) + 180:.2f}, controller: !Modular {{start_rule: {rule}, weights: {WEIGHTS_YAML}}}}}")
     return (f"profile: planar\nduration: 30\narena: transport\nnoise: true\nprey: {{x: {prey_x}, y: 0}}\n"
             f"robots:\n" + "\n".join(robots) + "\n" + extra)
 
@@ -83,7 +83,7 @@ def test_a_blue_s_bot_in_view_blocks_the_transport_with_the_paper_rule():
     # Sec. 4.4: five connected s-bots and a broken one (never moves, ring blue) in view:
     # with the paper's rule nobody pulls; with the collective rule the first probe (t = 20 s)
     # finds that five can move the prey, and they do.
-    broken = f"  - {{x: 0.0, y: 0.45, controller: {{kind: disabled, weights: {WEIGHTS_YAML}}}}}\n"
+    broken = f"  - {{x: 0.0, y: 0.45, controller: !Modular {{weights: {WEIGHTS_YAML}}}}}\ndisabled_robots: [5]\n"
     moved = {}
     for rule in ("paper", "collective"):
         text = _ring(5, 0.0, first_deg=-90, step_deg=45, rule=rule) + broken
@@ -104,7 +104,7 @@ def test_a_blue_s_bot_in_view_blocks_the_transport_with_the_paper_rule():
 def test_three_connected_cannot_move_it_and_the_collective_probe_gives_up():
     # Three connected s-bots, two of which see a blue one: their probe at t = 20 s stalls
     # (stagnation: three cannot move the prey) and they go back to waiting; the prey stays.
-    broken = f"  - {{x: 0.0, y: 0.45, controller: {{kind: disabled, weights: {WEIGHTS_YAML}}}}}\n"
+    broken = f"  - {{x: 0.0, y: 0.45, controller: !Modular {{weights: {WEIGHTS_YAML}}}}}\ndisabled_robots: [3]\n"
     text = _ring(3, 0.0, first_deg=-90, step_deg=90, rule="collective") + broken
     runner = TrialRunner(scenario(text.replace("duration: 30", "duration: 25")))
     record = runner.run(seed=2)
@@ -152,16 +152,16 @@ def test_weights_parameter_changes_behaviour_without_rebuilding():
 
 
 def test_committed_transport_scenario_file_is_the_experiment():
+    # One definition: the file is what setup.py writes from transport_scenario().
     from pathlib import Path
 
+    from sbot_drake.experiment1.setup import scenario_file_text
     from sbot_drake.scenario import load_scenario
 
     path = Path(__file__).resolve().parent.parent / "experiments" / "scenarios" / "transport.yaml"
-    committed = load_scenario(path)
-    built = transport_scenario()
-    assert committed.random_robots == built.random_robots
-    assert (committed.arena, committed.prey, committed.profile, committed.duration) == (
-        built.arena, built.prey, built.profile, built.duration)
+    assert path.read_text() == scenario_file_text()
+    committed, built = load_scenario(path), transport_scenario()
+    assert committed.random_robots == built.random_robots and committed.prey == built.prey
 
 
 def test_committed_results_are_what_the_command_produces():

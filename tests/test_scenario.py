@@ -40,7 +40,7 @@ def test_every_field_of_a_full_scenario():
         noise: false
         arena: corridor
         robots:
-          - {x: 0.3, y: 0.5, yaw_deg: 90, controller: {kind: scripted, schedule: [
+          - {x: 0.3, y: 0.5, yaw_deg: 90, controller: {schedule: [
               {t: 0, left: 1, right: -1, turret_deg: 45, turret_free: true, gripper: close, led: red, speaker: true},
               {t: 2.5, gripper: open, led: green}]}}
         walls:
@@ -81,13 +81,14 @@ ERRORS = [
     _error("robot-overlaps-prey", "prey: {x: 0.1, y: 0}\n" + ONE_ROBOT, "robots[0]", "prey", "58.0 mm"),
     _error("unknown-profile", "profile: 2d\n" + ONE_ROBOT, "profile", "2d", "planar, fast, 3d"),
     _error("unknown-arena", "arena: maze\n" + ONE_ROBOT, "arena", "maze", "corridor"),
-    _error("unknown-controller", "robots:\n  - {x: 0}\n  - {x: 1, controller: {kind: neural}}\n",
-           "robots[1]", "sbot1", "kind", "neural", "scripted", "ctrnn"),
-    _error("unknown-group-controller", "random_robots:\n  - {count: 2, controller: {kind: neural}}\n",
-           "random_robots[0]", "kind", "neural"),
-    _error("genotype-for-another-controller", "robots:\n  - {x: 0, controller: {kind: modular, genotype: g.json}}\n",
-           "robots[0]", "genotype", "ctrnn"),
-    _error("missing-genotype-file", "robots:\n  - {x: 0, controller: {kind: ctrnn, genotype: no/such.json}}\n",
+    _error("unknown-controller", "robots:\n  - {x: 0}\n  - {x: 1, controller: !Neural {}}\n",
+           "robots[1]", "!Neural", "!Scripted", "!Modular", "!Ctrnn"),
+    _error("unknown-group-controller", "random_robots:\n  - {count: 2, controller: !Neural {}}\n",
+           "random_robots[0]", "!Neural"),
+    _error("genotype-for-another-controller", "robots:\n  - {x: 0, controller: !Modular {genotype: g.json}}\n",
+           "robots[0]", "genotype", "Modular"),
+    _error("old-kind-field", "robots:\n  - {x: 0, controller: {kind: modular}}\n", "robots[0]", "kind", "Scripted"),
+    _error("missing-genotype-file", "robots:\n  - {x: 0, controller: !Ctrnn {genotype: no/such.json}}\n",
            "robots[0]", "genotype", "no/such.json"),
     _error("unknown-led-colour", "robots:\n  - {x: 0, controller: {schedule: [{t: 0, led: purple}]}}\n",
            "robots[0]", "schedule[0].led", "purple"),
@@ -108,9 +109,9 @@ ERRORS = [
     _error("points-overlap", "random_robots:\n  - {count: 1, points: [{x: 1}, {x: 1.05}]}\n",
            "random_robots[0].points[0]", "points[1]"),
     _error("point-not-a-mapping", "random_robots:\n  - {count: 1, points: [[1, 2]]}\n", "points[0]", "mapping"),
-    _error("unknown-start-rule", "robots:\n  - {x: 0, controller: {kind: modular, start_rule: vote}}\n",
+    _error("unknown-start-rule", "robots:\n  - {x: 0, controller: !Modular {start_rule: vote}}\n",
            "robots[0]", "start_rule", "vote", "collective"),
-    _error("wrong-weight-count", "robots:\n  - {x: 0, controller: {kind: modular, weights: [1, 2, 3]}}\n",
+    _error("wrong-weight-count", "robots:\n  - {x: 0, controller: !Modular {weights: [1, 2, 3]}}\n",
            "robots[0]", "weights", "15", "not 3"),
     _error("disabled-out-of-range", "disabled_robots: [2]\n" + ONE_ROBOT, "disabled_robots[0]", "no robot 2"),
 ]

@@ -13,7 +13,7 @@ import pytest
 from sbot_drake.params import CAMERA_RANGE, PREY_RADIUS, SBOT_RADIUS
 from sbot_drake.scene import Light
 from sbot_drake.sensors import camera
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.camera import detect, detect_all
 from sbot_drake.sensors.light import front_back, front_back_indices, light, light_all
 from sbot_drake.sensors.proximity import proximity, proximity_all

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 
 from sbot_drake.params import CAMERA_RANGE, SBOT_RADIUS
 from sbot_drake.scene import Colour, Light
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.camera import Camera, Detection, detect, nearest
 
 R, B, OFF = Colour.RED, Colour.BLUE, Colour.OFF

@@ -8,7 +8,7 @@ from pydrake.systems.framework import DiagramBuilder
 
 from sbot_drake.params import FEATURE_COLLISION_DISTANCE, FEATURE_RED_FIELD
 from sbot_drake.scene import Colour
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.camera import Camera, Detection, detect
 from sbot_drake.sensors.features import FeatureExtraction, extract_features
 

@@ -7,7 +7,7 @@ from pydrake.common.value import AbstractValue
 
 from sbot_drake.params import LIGHT_COUNT, LIGHT_SATURATION, SBOT_RADIUS
 from sbot_drake.scene import Light
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.light import LightSensors, front_back, front_back_indices, light
 
 SPACING = 2 * math.pi / LIGHT_COUNT

@@ -7,7 +7,7 @@ import pytest
 
 from sbot_drake.params import CAMERA_RANGE, LIGHT_SATURATION, NOISE_FRACTION
 from sbot_drake.scene import Colour, Light, TemperatureZone, draw_noise
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.camera import detect
 from sbot_drake.sensors.light import front_back, light
 from sbot_drake.sensors.proximity import proximity

@@ -12,7 +12,7 @@ from sbot_drake.params import (
     PROXIMITY_RANGE,
     SBOT_RADIUS,
 )
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.proximity import Proximity, proximity
 
 SPACING = 2 * math.pi / PROXIMITY_COUNT

@@ -5,7 +5,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 
 from sbot_drake.params import SOUND_COUNT, SOUND_DIRECTIONS, SOUND_RANGE
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.sound import SoundSensors, sound
 
 

@@ -4,7 +4,7 @@ import pytest
 from pydrake.common.value import AbstractValue
 
 from sbot_drake.scene import TemperatureZone
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.temperature import TemperatureSensor, temperature
 
 # A corridor x in [0, 4): low temperature from x = 2 on, and a high island in it at [3, 3.5).

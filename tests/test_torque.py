@@ -4,7 +4,7 @@ import pytest
 from pydrake.common.value import AbstractValue
 
 from sbot_drake import params
-from sbot_drake.sensors.base import make_scene
+from sbot_drake.sensors.scene_sensor import make_scene
 from sbot_drake.sensors.torque import SATURATION, TorqueSensor
 
 

@@ -11,4 +11,4 @@ noise_generator: counter
 zones:
   - {x_min: 2.0, x_max: 4.0, y_min: 0.0, y_max: 1.0, temperature: 0}
 random_robots:
-  - {count: 3, x_min: 0.1, x_max: 0.6, y_min: 0.1, y_max: 0.9, controller: {kind: ctrnn}}
+  - {count: 3, x_min: 0.1, x_max: 0.6, y_min: 0.1, y_max: 0.9, controller: !Ctrnn {}}

@@ -22,7 +22,7 @@ from pydrake.symbolic import Variable, cos, if_then_else, max as sym_max, min as
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from sbot_drake import params
-from sbot_drake.controllers.base import NUM_COMMANDS, Command
+from sbot_drake.signals import NUM_COMMANDS, Command
 
 
 def _clip(expression, limit: float):

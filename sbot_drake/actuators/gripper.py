@@ -27,26 +27,16 @@ not occur in practice (see params.GRIPPER_BARRIER_FIELD).
 """
 from __future__ import annotations
 
-import enum
-
 import numpy as np
 from pydrake.geometry import CollisionFilterDeclaration, GeometrySet
 from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.common.value import AbstractValue
 
 from sbot_drake import params
-from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.scene import Scene
-from sbot_drake.world import PREY
+from sbot_drake.signals import NO_TARGET, NUM_COMMANDS, PREY, Command, GripperStatus
 
 
-class GripperStatus(enum.IntEnum):
-    OPEN = 0
-    CONNECTED = 1
-    CLOSED_EMPTY = 2
-
-
-NO_TARGET = -1
 
 
 def light_barrier(scene: Scene, i: int, max_misalignment: float = params.GRIPPER_BARRIER_FIELD) -> int:

@@ -15,7 +15,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from sbot_drake.controllers.base import NUM_COMMANDS, Command
+from sbot_drake.signals import NUM_COMMANDS, Command
 
 
 class Turret(LeafSystem):

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from sbot_drake import params
-from sbot_drake.actuators.gripper import GripperStatus
+from sbot_drake.signals import GripperStatus
 from sbot_drake.scene import Colour
 from sbot_drake.sensors.camera import Detection
 

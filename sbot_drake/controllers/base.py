@@ -11,27 +11,15 @@ gripper close (1) or open (0), LED colour (`Colour` code), loudspeaker on (1) or
 """
 from __future__ import annotations
 
-import enum
-
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sbot_drake import params
 from sbot_drake.scene import Colour
+from sbot_drake.signals import NUM_COMMANDS, Command  # noqa: F401 - the layout, re-exported
 
 
-class Command(enum.IntEnum):
-    LEFT = 0
-    RIGHT = 1
-    TURRET_ANGLE = 2
-    TURRET_FREE = 3
-    GRIPPER_CLOSE = 4
-    LED = 5
-    SPEAKER = 6
-
-
-NUM_COMMANDS = len(Command)
 CONTROL_LEAD = 1e-6  # s: how long before the plant's step at each control instant the
 #   controllers, grippers and turrets decide (the trial runner advances to t_k - CONTROL_LEAD)
 

@@ -29,7 +29,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector
 
 from sbot_drake import params
-from sbot_drake.actuators.gripper import GripperStatus
+from sbot_drake.signals import GripperStatus
 from sbot_drake.controllers.base import Controller, make_commands
 from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, STRENGTH_EPSILON, strength_kernel
 from sbot_drake.experiment2.genotype import GRIPPER, LEFT_WHEEL, RIGHT_WHEEL, SPEAKER

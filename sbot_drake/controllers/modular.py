@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector
 
-from sbot_drake.actuators.gripper import GripperStatus
+from sbot_drake.signals import GripperStatus
 from sbot_drake.controllers.assembly import (
     NUM_WEIGHTS,
     Action,

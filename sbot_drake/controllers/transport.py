@@ -50,8 +50,7 @@ from sbot_drake import params
 from sbot_drake.controllers.assembly import Action, Mode, ModuleState, Percepts
 from sbot_drake.scene import Colour
 from sbot_drake.sensors.geometry import wrap_angle
-
-START_RULES = ("paper", "collective", "hold")
+from sbot_drake.signals import START_RULES  # noqa: F401 - the rules' names live with the schema's
 
 
 def sees_blue(p: Percepts) -> bool:

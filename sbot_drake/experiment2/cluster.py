@@ -14,7 +14,7 @@ from sbot_drake.actuators.gripper import GripperStatus
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.engine import TrialOutcome
 from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, phototaxis, trial_fitness
-from sbot_drake.scenario import ControllerSpec
+from sbot_drake.scenario import Ctrnn
 from sbot_drake.trial import TrialRunner
 
 
@@ -24,7 +24,7 @@ def cluster_scenario(profile: str = corridor.PROFILE, genotype_file: str = "", z
     given) and temperature `zones` [(x_from, x_to, T)] (empty: set per trial)."""
     scenario = corridor.corridor_scenario(profile=profile, zones=corridor.zone_specs(zones),
                                           duration=cycles * params.CONTROL_PERIOD, seed=seed)
-    scenario.random_robots[0].controller = ControllerSpec(kind="ctrnn", genotype=str(genotype_file))
+    scenario.random_robots[0].controller = Ctrnn(genotype=str(genotype_file))
     return scenario
 
 

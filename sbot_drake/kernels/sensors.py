@@ -5,7 +5,7 @@ robots of the same scene see or hear each other. Every kernel takes the noise dr
 channel, `noise` (R, k) uniform in [-1, 1] (zeros when noise is off; `scene.draw_noise`
 gives them, keyed by (trial seed, control step)), and adds NOISE_FRACTION of the sensor's
 saturation times the draw, clipping to the sensor's range before and after
-(`sensors.base.add_noise`). The formulas are those documented in sensors/light.py,
+(`sensors.scene_sensor.add_noise`). The formulas are those documented in sensors/light.py,
 sensors/sound.py, sensors/temperature.py and sensors/traction.py, whose systems call these
 kernels with one robot.
 

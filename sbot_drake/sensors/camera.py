@@ -36,7 +36,7 @@ from pydrake.systems.framework import BasicVector, Context
 
 from sbot_drake.params import CAMERA_OCCLUSION_RAYS, CAMERA_RANGE, NOISE_FRACTION
 from sbot_drake.scene import Colour, Scene
-from sbot_drake.sensors.base import SceneSensor, robot_indices
+from sbot_drake.sensors.scene_sensor import SceneSensor, robot_indices
 from sbot_drake.sensors.geometry import (
     first_circle_hit,
     first_segment_hit,

@@ -7,7 +7,7 @@ with d (m) the distance from the robot's centre to the light, floored at SBOT_RA
 cosine law gives each sensor a half-plane of view [choice], and the intensity
 falls quadratically with distance [paper Sec. 5.1.1]. The sum is clipped to
 [0, LIGHT_SATURATION], noise within NOISE_FRACTION of the saturation is added and the
-result clipped again (`base.add_noise`). The arithmetic is the compiled kernel's
+result clipped again (`scene_sensor.add_noise`). The arithmetic is the compiled kernel's
 (kernels/sensors.py), the same the batched engine of Experiment 2 calls. Lights are not occluded (the bulbs of Exp. 2 are
 "perceived from anywhere within the corridor").
 
@@ -22,7 +22,7 @@ import numpy as np
 from sbot_drake.kernels import sensors as kernels
 from sbot_drake.params import LIGHT_COUNT
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, memo_row, robot_indices
+from sbot_drake.sensors.scene_sensor import SceneSensor, memo_row, robot_indices
 
 
 def light(scene: Scene, i: int) -> np.ndarray:

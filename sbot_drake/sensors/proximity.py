@@ -9,7 +9,7 @@ that hits the other s-bots' and the prey's circles and the walls.
 Response curve [choice]: reading = (1 - d / PROXIMITY_RANGE)^2 in [0, 1] for the nearest hit
 at distance d (m) from the sensor, 0 when nothing is within range: 1 on contact, falling
 quadratically, like the reflected IR intensity an s-bot measures. Noise: + NOISE_FRACTION
-times the saturation (1) times a uniform draw, clipped to [0, 1] (`base.add_noise`).
+times the saturation (1) times a uniform draw, clipped to [0, 1] (`scene_sensor.add_noise`).
 
 All robots' readings are computed together, once per scene (`proximity_all`).
 """
@@ -19,7 +19,7 @@ import numpy as np
 
 from sbot_drake.params import PROXIMITY_COUNT, PROXIMITY_RANGE, SBOT_RADIUS
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.base import SceneSensor, add_noise, memo_row, robot_indices
+from sbot_drake.sensors.scene_sensor import SceneSensor, add_noise, memo_row, robot_indices
 from sbot_drake.sensors.geometry import first_circle_hit, first_segment_hit, unit_vectors
 
 _SENSOR_ANGLES = 2 * np.pi * np.arange(PROXIMITY_COUNT) / PROXIMITY_COUNT  # rad, turret frame

@@ -1,4 +1,4 @@
-"""world/scene (snapshot.py) in a real diagram: poses, walls as the boxes Drake collides
+"""world/scene (scene_snapshot.py) in a real diagram: poses, walls as the boxes Drake collides
 with, and the corridor's light bulb seen from everywhere."""
 import math
 
