@@ -47,8 +47,9 @@ def _fix_prey(builder, world: World) -> None:
     builder.Connect(anchor.get_output_port(0), world.plant.get_desired_state_input_port(world.prey_instance))
 
 
-def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
-    """Build the diagram for `scenario`; with `meshcat`, also a MeshcatVisualizer for replays."""
+def build_simulation(scenario: Scenario, meshcat=None, extra_sensors=()) -> Simulation:
+    """Build the diagram for `scenario`; with `meshcat`, also a MeshcatVisualizer for replays;
+    `extra_sensors`: sensor roles to build in every cluster beyond what its controller reads."""
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
     world.plant.set_name("plant")
@@ -59,7 +60,8 @@ def build_simulation(scenario: Scenario, meshcat=None) -> Simulation:
     _fix_prey(builder, world)
     sbots = []
     for i, spec in enumerate(scenario.controllers()):
-        sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"), disabled=i in scenario.disabled_robots)
+        sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"), disabled=i in scenario.disabled_robots,
+                        extra_sensors=extra_sensors)
         builder.Connect(sbot.controller.GetOutputPort("commands"), scene.GetInputPort(f"{sbot.name}_commands"))
         sbots.append(sbot)
     connections = builder.AddSystem(ConnectionGraph([sbot.name for sbot in sbots]))

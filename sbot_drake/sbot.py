@@ -8,7 +8,8 @@ Per robot `sbot{i}` (names as they appear in the Graphviz export):
         lock requests; actuators/gripper.py, actuators/turret.py)
     sbot{i}/drive_mux, /drive: commands + plant state -> the PD servos' set-points
 The sensors read the shared `world/scene` snapshot; the controller reads the sensors it
-declares (controllers.base.Controller's `inputs`), and only those are wired to it.
+declares (controllers.base.Controller's `inputs`), and only those (and the ones a trial
+records) are built and wired.
 """
 from __future__ import annotations
 
@@ -57,9 +58,34 @@ class SbotSystems:
     drive: object
 
 
-def add_sbot(builder, world, i: int, controller_spec, scene_port, disabled: bool = False) -> SbotSystems:
-    """Add robot i's cluster to `builder`, wired to the plant and to `scene_port`; a
-    `disabled` robot never moves (controllers.make_controller)."""
+# How each sensor role's system is built (robot index, robot handles, world), in the order
+# they are added, and the roles a role reads from.
+SENSOR_FACTORIES = {
+    "camera": lambda i, robot, world: Camera(i),
+    "features": lambda i, robot, world: FeatureExtraction(i),
+    "proximity": lambda i, robot, world: Proximity(i),
+    "light": lambda i, robot, world: LightSensors(i),
+    "sound": lambda i, robot, world: SoundSensors(i),
+    "temperature": lambda i, robot, world: TemperatureSensor(i),
+    "traction": lambda i, robot, world: TractionSensor(robot, world.plant.get_state_output_port(robot.instance).size()),
+    "torques": lambda i, robot, world: TorqueSensor(i, world.planar, world.plant.num_actuators(robot.instance)),
+}
+SENSOR_NEEDS = {"features": ("camera",)}
+
+
+def sensor_roles(controller, extra=()) -> set[str]:
+    """The sensor roles to build: those whose outputs `controller` reads, `extra` ones (to
+    record), and what those read from."""
+    roles = {role for port, (role, _) in SENSOR_PORTS.items() if controller.HasInputPort(port)} | set(extra)
+    for role in list(roles):
+        roles.update(SENSOR_NEEDS.get(role, ()))
+    return roles
+
+
+def add_sbot(builder, world, i: int, controller_spec, scene_port, disabled: bool = False, extra_sensors=()) -> SbotSystems:
+    """Add robot i's cluster to `builder`, wired to the plant and to `scene_port`: its
+    controller (a `disabled` robot never moves: controllers.make_controller), the sensors the
+    controller reads plus `extra_sensors` (roles, e.g. to record), gripper, turret, drive."""
     plant = world.plant
     robot = world.robots[i]
     name = robot.name
@@ -68,26 +94,22 @@ def add_sbot(builder, world, i: int, controller_spec, scene_port, disabled: bool
         system.set_name(f"{name}/{role}")
         return builder.AddSystem(system)
 
-    sensors = {
-        "camera": named(Camera(i), "camera"),
-        "proximity": named(Proximity(i), "proximity"),
-        "light": named(LightSensors(i), "light"),
-        "sound": named(SoundSensors(i), "sound"),
-        "temperature": named(TemperatureSensor(i), "temperature"),
-        "traction": named(TractionSensor(robot, plant.get_state_output_port(robot.instance).size()), "traction"),
-        "torques": named(TorqueSensor(i, world.planar, plant.num_actuators(robot.instance)), "torques"),
-    }
-    sensors["features"] = named(FeatureExtraction(i), "features")
+    controller = make_controller(i, controller_spec, disabled)
+    roles = sensor_roles(controller, extra_sensors)
+    sensors = {role: named(factory(i, robot, world), role) for role, factory in SENSOR_FACTORIES.items() if role in roles}
     gripper = named(Gripper(i), "gripper")
     for system in list(sensors.values()) + [gripper]:
         if system.HasInputPort("scene"):
             builder.Connect(scene_port, system.GetInputPort("scene"))
-    builder.Connect(sensors["camera"].GetOutputPort("detections"), sensors["features"].GetInputPort("detections"))
-    builder.Connect(plant.get_reaction_forces_output_port(), sensors["traction"].GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_state_output_port(robot.instance), sensors["traction"].GetInputPort("robot_state"))
-    builder.Connect(plant.get_net_actuation_output_port(robot.instance), sensors["torques"].GetInputPort("actuation"))
+    if "features" in sensors:
+        builder.Connect(sensors["camera"].GetOutputPort("detections"), sensors["features"].GetInputPort("detections"))
+    if "traction" in sensors:
+        builder.Connect(plant.get_reaction_forces_output_port(), sensors["traction"].GetInputPort("reaction_forces"))
+        builder.Connect(plant.get_state_output_port(robot.instance), sensors["traction"].GetInputPort("robot_state"))
+    if "torques" in sensors:
+        builder.Connect(plant.get_net_actuation_output_port(robot.instance), sensors["torques"].GetInputPort("actuation"))
 
-    controller = named(make_controller(i, controller_spec, disabled), "controller")
+    controller = named(controller, "controller")
     for port_name, (role, port) in SENSOR_PORTS.items():
         if controller.HasInputPort(port_name):  # only what the controller reads
             builder.Connect(sensors[role].GetOutputPort(port), controller.GetInputPort(port_name))

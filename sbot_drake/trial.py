@@ -125,7 +125,7 @@ class TrialRunner:
             raise ValueError(f"cannot record {', '.join(unknown)}; choose from {', '.join(RECORDABLE)}")
         self.scenario = scenario
         self.record = tuple(record)
-        self.simulation: Simulation = build_simulation(scenario, meshcat)
+        self.simulation: Simulation = build_simulation(scenario, meshcat, {RECORDABLE[name][0] for name in self.record})
         world = self.simulation.world
         self.world = world
         self.plant = world.plant

@@ -13,8 +13,8 @@ SMALL = """
     arena: empty
     prey: {x: 0.5, y: 0}
     robots:
-      - {x: 0, y: 0}
-      - {x: -0.5, y: 0}
+      - {x: 0, y: 0, controller: !Modular {}}
+      - {x: -0.5, y: 0, controller: !Ctrnn {}}
 """
 
 
@@ -28,19 +28,22 @@ def test_world_diagram_names_every_system(exported):
     out, _ = exported
     text = (out / "world.dot").read_text()
     assert text.startswith("digraph")
-    for name in ("plant", "world/scene", "sbot0/traction", "sbot0/controller", "sbot1/gripper", "prey/friction_setpoint"):
+    for name in ("plant", "world/scene", "sbot1/traction", "sbot0/controller", "sbot1/gripper", "sbot0/turret",
+                 "prey/friction_setpoint"):
         assert f"name={name}" in text, name
+    # each cluster holds only the sensors its controller reads
+    assert "name=sbot0/traction" not in text and "name=sbot1/camera" not in text
 
 
 def test_sbot_diagram_is_robot_zero_and_its_neighbours(exported):
     out, _ = exported
     text = (out / "sbot0.dot").read_text()
     assert text.startswith("digraph sbot0")
-    for name in ("sbot0/traction", "sbot0/camera", "sbot0/controller", "sbot0/drive", "plant", "world/scene"):
+    for name in ("sbot0/camera", "sbot0/features", "sbot0/torques", "sbot0/controller", "sbot0/drive", "plant", "world/scene"):
         assert name in text, name
     assert "sbot1" not in text  # neither robot 1's systems nor its plant ports
     # The drive feeds the plant's desired state, the controller feeds the scene's commands.
-    assert "sbot0_desired_state" in text and "sbot0_commands" in text and "reaction_forces" in text
+    assert "sbot0_desired_state" in text and "sbot0_commands" in text and "sbot0_net_actuation" in text
 
 
 def test_svg_written_when_dot_exists(exported):

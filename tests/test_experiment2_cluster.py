@@ -96,5 +96,6 @@ def test_ctrnn_cluster_diagram_is_committed():
     text = (Path(__file__).resolve().parent.parent / "diagrams" / "experiment2" / "sbot0.dot").read_text()
     for system in ("sbot0/controller", "sbot0/traction", "sbot0/light", "sbot0/sound", "sbot0/temperature", "sbot0/gripper"):
         assert system in text
+    assert "sbot0/camera" not in text  # built only for controllers that read it
     for port in ("traction4", "light_front_back", "gripped", "strength"):
         assert port in text
