@@ -27,6 +27,7 @@ from typing import List, Optional, Union
 
 import numpy as np
 from pydrake.common.yaml import yaml_load_data, yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
 
 from sbot_drake import params
 from sbot_drake.arenas import ARENAS, Arena, LightSource, Wall, Zone
@@ -42,6 +43,21 @@ PROFILES = {
 
 
 NOISE_GENERATORS = ("philox", "counter")
+
+
+SAP_APPROXIMATIONS = ("sap", "similar", "lagged")  # weld constraints need a SAP-family solver
+
+
+def profile_plant_config(profile: str) -> MultibodyPlantConfig:
+    """A profile's plant settings: its time step, SAP with the lagged approximation (welds
+    need SAP), point contact, unsampled output ports (docs/CHOICES.md, simulation settings);
+    3d: a lower stiction tolerance (params.STICTION_TOLERANCE_3D)."""
+    time_step, model = PROFILES[profile]
+    config = MultibodyPlantConfig(time_step=time_step, discrete_contact_approximation="lagged", contact_model="point",
+                                  use_sampled_output_ports=False)
+    if model == "3d":  # Drake's default (1e-4 m/s) in the planar profiles
+        config.stiction_tolerance = params.STICTION_TOLERANCE_3D
+    return config
 
 
 class ScenarioError(ValueError):
@@ -187,10 +203,16 @@ class Scenario:
     zones: List[ZoneSpec] = field(default_factory=list)
     disabled_robots: List[int] = field(default_factory=list)  # indices of broken s-bots:
     #   whatever their controller, they never move and keep a blue ring (Sec. 4.4 variant)
+    plant_config: Optional[MultibodyPlantConfig] = None  # the plant's settings; None: the
+    #   profile's (profile_plant_config). In a file, the fields given override the profile's.
+
+    def plant(self) -> MultibodyPlantConfig:
+        """The MultibodyPlantConfig the world is built with."""
+        return self.plant_config if self.plant_config is not None else profile_plant_config(self.profile)
 
     @property
     def time_step(self) -> float:
-        return PROFILES[self.profile][0]
+        return self.plant().time_step
 
     @property
     def model_profile(self) -> str:
@@ -275,8 +297,15 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     problem = _type_error(data, Scenario, "") if data is not None else None
     if problem:
         raise ScenarioError(f"{source}: {problem}")
+    defaults = Scenario()
+    if isinstance(data, dict) and data.get("plant_config") is not None:
+        # the fields a file gives override its profile's settings, not Drake's defaults
+        profile = data.get("profile", defaults.profile)
+        if profile not in PROFILES:
+            raise ScenarioError(f"{source}: profile: unknown profile {profile!r}; choose one of {', '.join(PROFILES)}")
+        defaults = Scenario(profile=profile, plant_config=profile_plant_config(profile))
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=text)
+        scenario = yaml_load_typed(schema=Scenario, data=text, defaults=defaults)
     except Exception as error:  # e.g. an unknown field: Drake's message names it
         raise ScenarioError(f"{source}: {error}") from None
     validate(scenario, source)
@@ -337,6 +366,12 @@ def validate(scenario: Scenario, source: str = "<string>") -> None:
     """Checks a schema cannot express. Raises ScenarioError naming the field or robot."""
     if scenario.profile not in PROFILES:
         raise ScenarioError(f"{source}: profile: unknown profile {scenario.profile!r}; choose one of {', '.join(PROFILES)}")
+    config = scenario.plant()
+    if config.discrete_contact_approximation not in SAP_APPROXIMATIONS:
+        raise ScenarioError(f"{source}: plant_config.discrete_contact_approximation: {config.discrete_contact_approximation!r} "
+                            f"cannot hold weld constraints; choose one of {', '.join(SAP_APPROXIMATIONS)}")
+    if not config.time_step > 0:
+        raise ScenarioError(f"{source}: plant_config.time_step: must be a positive time step (s), not {config.time_step}")
     if scenario.noise_generator not in NOISE_GENERATORS:
         raise ScenarioError(f"{source}: noise_generator: unknown generator {scenario.noise_generator!r}; choose one of {', '.join(NOISE_GENERATORS)}")
     if scenario.arena not in ARENAS:

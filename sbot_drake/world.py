@@ -193,18 +193,14 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
     (MultibodyPlantConfig.use_sampled_output_ports). The batched engine of Experiment 2
     reads the turret joints' reaction forces (traction) that way, at no extra solve."""
     profile = scenario.model_profile
-    config = MultibodyPlantConfig(
-        time_step=scenario.time_step,
-        discrete_contact_approximation="lagged",
-        contact_model="point",
-        # Sampled output ports make the plant's step an unrestricted update, after which the
-        # Simulator asks every leaf for witness functions: ~0.9 us per Python system per
-        # plant step (experiments/idle_python_systems.py). Unsampled, the outputs the
-        # sensors read at 10 Hz are computed from the current state when evaluated.
-        use_sampled_output_ports=sampled_outputs,
-    )
-    if profile == "3d":  # Drake's default (1e-4 m/s) in the planar profiles
-        config.stiction_tolerance = params.STICTION_TOLERANCE_3D
+    # The scenario's plant settings (scenario.profile_plant_config unless the file gives
+    # others). Unsampled output ports by default: sampled ones make the plant's step an
+    # unrestricted update, after which the Simulator asks every leaf for witness functions
+    # (~0.9 us per Python system per plant step, experiments/idle_python_systems.py);
+    # unsampled, the outputs the sensors read at 10 Hz are computed when evaluated.
+    config = MultibodyPlantConfig(**{f.name: getattr(scenario.plant(), f.name) for f in MultibodyPlantConfig.__fields__})
+    if sampled_outputs:
+        config.use_sampled_output_ports = True
     plant, scene_graph = AddMultibodyPlant(config, builder)
     parser = Parser(plant)
     arena = scenario.arena_model()

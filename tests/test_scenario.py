@@ -188,3 +188,19 @@ def test_seed_and_duration_ranges(text, field):
     # parameter); a trial shorter than one control period would run no step.
     with pytest.raises(ScenarioError, match=field):
         parse_scenario(text + "\nrobots:\n  - {x: 0}\n")
+
+
+def test_plant_config_overrides_only_the_fields_given():
+    from sbot_drake.scenario import profile_plant_config
+
+    base = parse_scenario(ONE_ROBOT)
+    assert base.plant_config is None and base.time_step == 0.01 and base.plant().contact_model == "point"
+    tuned = parse_scenario("profile: fast\nplant_config: {discrete_contact_approximation: similar}\n" + ONE_ROBOT)
+    config = tuned.plant()
+    assert config.discrete_contact_approximation == "similar"
+    assert config.time_step == profile_plant_config("fast").time_step == 0.1 and config.contact_model == "point"
+    assert parse_scenario("plant_config: {time_step: 0.005}\n" + ONE_ROBOT).time_step == 0.005
+    with pytest.raises(ScenarioError, match="plant_config.discrete_contact_approximation.*weld"):
+        parse_scenario("plant_config: {discrete_contact_approximation: tamsi}\n" + ONE_ROBOT)
+    with pytest.raises(ScenarioError, match="time_stp"):
+        parse_scenario("plant_config: {time_stp: 0.005}\n" + ONE_ROBOT)
