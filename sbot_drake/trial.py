@@ -4,7 +4,10 @@ pydrake never frees a diagram that holds Python systems (docs/DRAKE_NOTES.md), s
 `TrialRunner` builds one and reuses it: each trial copies a prepared template context
 (welds off, jaw joints and turret bearings locked) with SetTimeStateAndParametersFrom,
 places the robots from the trial's seed, and steps the simulator one control period
-(0.1 s) at a time, to CONTROL_LEAD (1 us) before each control instant t_k. There, in
+(0.1 s) at a time, to each control instant t_k exactly as Drake computes the plant's
+periodic step times (n * dt, so the step at t_k is still to come: Drake handles an event at
+an AdvanceTo's boundary at the start of the next call, whatever the rounding of k * 0.1 and
+n * dt). There, in
 order, the controllers decide (their forced updates), a record row is taken, the grippers
 and turrets decide (theirs), and their weld and lock requests are copied into the plant
 (Drake wants constraint status and joint locks changed between AdvanceTo() calls); the
@@ -32,7 +35,7 @@ from pydrake.systems.analysis import Simulator
 from sbot_drake import params
 from sbot_drake.actuators.gripper import GripperPhysics
 from sbot_drake.actuators.turret import TurretLocks
-from sbot_drake.controllers.base import CONTROL_LEAD, NUM_COMMANDS, Command, decide_together
+from sbot_drake.controllers.base import NUM_COMMANDS, Command, decide_together
 from sbot_drake.diagram import Simulation, build_simulation
 from sbot_drake.sbot import SENSOR_PORTS
 from sbot_drake.scenario import Scenario, check_duration, check_seed, draw_placement
@@ -169,6 +172,14 @@ class TrialRunner:
                     raise ValueError(f"parameter {name!r} has {vector.size()} values, not {value.size}")
                 vector.SetFromVector(value)
 
+    @property
+    def _steps_per_control(self) -> int:
+        return int(round(params.CONTROL_PERIOD / self.scenario.time_step))
+
+    def _plant_step_time(self, n: int) -> float:
+        """The time of the plant's n-th periodic step, as Drake computes it (offset 0 + n dt)."""
+        return n * self.scenario.time_step
+
     def set_zones(self, zones) -> None:
         """Temperature zones [(x_min, x_max, y_min, y_max, T), ...] (m; T 1 high, 0 low) for all
         later trials, replacing the scenario's (Exp. 2 redraws x_Gamma per trial)."""
@@ -292,11 +303,11 @@ class TrialRunner:
                 break
             if k == steps or (stop is not None and stop(self, k)):
                 break
-            events += [(t, i, kind, target) for i, kind, target in self.gripper.decide_and_copy(self.context)]
-            self.turret.decide_and_copy(self.context)
+            events += [(t, i, kind, target) for i, kind, target in self.gripper.decide_and_copy(self.context, command)]
+            self.turret.decide_and_copy(self.context, command)
             self.normalise_quaternions()
             try:
-                self.simulator.AdvanceTo(round((k + 1) * params.CONTROL_PERIOD, 9) - CONTROL_LEAD)
+                self.simulator.AdvanceTo(self._plant_step_time((k + 1) * self._steps_per_control))
             except RuntimeError as error:
                 status, failure = "diverged", f"solver failed at t={t:.2f} s: {error}"
                 break

@@ -33,6 +33,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.common.value import AbstractValue
 
 from sbot_drake import params
+from sbot_drake.forced import update_together
 from sbot_drake.scene import Scene
 from sbot_drake.signals import NO_TARGET, NUM_COMMANDS, PREY, Command, GripperStatus
 
@@ -92,7 +93,7 @@ class Gripper(LeafSystem):
 
     def decide(self, root_context) -> None:
         """Run this control instant's update (after the controllers')."""
-        self.ExecuteForcedEvents(self.GetMyMutableContextFromRoot(root_context), False)
+        update_together([self], root_context)
 
     def barrier_target(self, context) -> int:
         """What the light barrier sees between the teeth (index or NO_TARGET)."""
@@ -222,15 +223,19 @@ class GripperPhysics:
         return np.array([g.GetMyContextFromRoot(root_context).get_discrete_state(g.state_index).value()
                          for g in self.grippers]).reshape(-1, 2)
 
-    def decide_and_copy(self, root_context) -> list[tuple]:
-        """Run every gripper's update, then weld and release as they request. Returns the
+    def decide_and_copy(self, root_context, commands: np.ndarray) -> list[tuple]:
+        """Run the grippers' updates, then weld and release as they request. `commands`
+        (N x NUM_COMMANDS) are the controllers' commands of this instant: an open gripper
+        told to stay open is left alone (its update would change nothing). Returns the
         events (i, 'connect'|'release'|'miss', target)."""
         before = self.statuses(root_context)
-        for gripper in self.grippers:
-            gripper.decide(root_context)
+        idle = (before[:, 0] == GripperStatus.OPEN) & (commands[:, Command.GRIPPER_CLOSE] <= 0.5)
+        active = [i for i in range(len(self.grippers)) if not idle[i]]
+        update_together([self.grippers[i] for i in active], root_context)
         after = self.statuses(root_context)
         events = []
-        for i, gripper in enumerate(self.grippers):
+        for i in active:
+            gripper = self.grippers[i]
             request = int(gripper.GetOutputPort("weld_request").Eval(gripper.GetMyContextFromRoot(root_context))[0])
             if after[i, 0] == GripperStatus.CLOSED_EMPTY:
                 events.append((i, "miss", NO_TARGET))

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from sbot_drake.forced import update_together
 from sbot_drake.signals import NUM_COMMANDS, Command
 
 
@@ -33,7 +34,7 @@ class Turret(LeafSystem):
         self.DeclareForcedUnrestrictedUpdateEvent(self._Update)
 
     def decide(self, root_context) -> None:
-        self.ExecuteForcedEvents(self.GetMyMutableContextFromRoot(root_context), False)
+        update_together([self], root_context)
 
     def free(self, root_context) -> bool:
         return bool(self.GetMyContextFromRoot(root_context).get_discrete_state(self._free).value()[0] > 0.5)
@@ -55,9 +56,12 @@ class TurretLocks:
         """The template context has every turret motorised (bearing locked)."""
         self._free[:] = False
 
-    def decide_and_copy(self, root_context) -> None:
-        for turret in self.turrets:
-            turret.decide(root_context)
+    def decide_and_copy(self, root_context, commands: np.ndarray) -> None:
+        """Run the updates of the turrets whose commanded mode differs from their own (the
+        others' would change nothing; `commands`: this instant's, N x NUM_COMMANDS) and
+        lock or unlock the bearings that changed."""
+        asked = commands[:, Command.TURRET_FREE] > 0.5
+        update_together([t for t, a, f in zip(self.turrets, asked, self._free) if a != f], root_context)
         free = np.array([turret.free(root_context) for turret in self.turrets], dtype=bool)
         changed = np.flatnonzero(free != self._free)
         if len(changed) == 0:

@@ -17,11 +17,10 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sbot_drake import params
 from sbot_drake.scene import Colour
+from sbot_drake.forced import update_together
 from sbot_drake.signals import NUM_COMMANDS, Command  # noqa: F401 - the layout, re-exported
 
 
-CONTROL_LEAD = 1e-6  # s: how long before the plant's step at each control instant the
-#   controllers, grippers and turrets decide (the trial runner advances to t_k - CONTROL_LEAD)
 
 # Sensor inputs of every controller: name -> vector size, or None for an abstract value.
 SENSOR_INPUTS: dict[str, int | None] = {
@@ -51,13 +50,14 @@ class Controller(LeafSystem):
     """Base class: subclasses implement `compute(context, state) -> commands vector`.
 
     Timing: the update is a forced event that the trial runner triggers (`decide`) at every
-    control instant t_k = k * 0.1 s, CONTROL_LEAD (1 us) before the plant's step at t_k, in
-    the order controllers, then grippers and turrets (actuators/gripper.py, turret.py). The
-    simulator itself only steps the plant, one AdvanceTo per control period: between the
-    plant's last step before t_k and its step at t_k nothing moves, so the controller reads
-    the state at t_k, and its commands drive the plant from t_k on, in every profile, with no
-    float-rounding race between k * 0.1 and the plant's n * dt (0.1 * 3 != 0.01 * 30 in
-    binary). `control_time` gives t_k.
+    control instant t_k = k * 0.1 s, before the plant's step at t_k, in the order
+    controllers, then grippers and turrets (actuators/gripper.py, turret.py). The simulator
+    itself only steps the plant, one AdvanceTo per control period, to the plant's step time
+    n * dt of t_k exactly (Drake leaves an event at the boundary for the next call), so the
+    controller reads the state at t_k and its commands drive the plant from t_k on, in every
+    profile, with no float-rounding race between k * 0.1 and n * dt. The sensors' plant
+    outputs read at t_k (reaction forces, net actuation) come from the same contact solve the
+    step then uses. `control_time` gives t_k.
 
     `inputs`: the names of SENSOR_INPUTS the controller reads; only those become input
     ports, and the s-bot's cluster wires only those (sbot.py).
@@ -123,19 +123,5 @@ class Controller(LeafSystem):
 def decide_together(controllers, root_context) -> None:
     """Run the control instant's update of every controller as simultaneous events would:
     each reads the state before any of them writes (one s-bot's new LED colour must not be
-    seen by another s-bot until the next instant). Each update is computed into a scratch
-    state (Drake's CalcForcedUnrestrictedUpdate), then all are written."""
-    pending = []
-    for controller in controllers:
-        context = controller.GetMyMutableContextFromRoot(root_context)
-        scratch = getattr(controller, "_scratch", None)
-        if scratch is None:
-            scratch = controller._scratch = controller.CreateDefaultContext()
-        for group in range(context.num_discrete_state_groups()):
-            scratch.get_mutable_discrete_state(group).SetFromVector(context.get_discrete_state(group).value())
-        controller.CalcForcedUnrestrictedUpdate(context, scratch.get_mutable_state())
-        pending.append((context, scratch))
-    for context, scratch in pending:
-        for group in range(context.num_discrete_state_groups()):
-            context.get_mutable_discrete_state(group).SetFromVector(scratch.get_discrete_state(group).value())
-
+    seen by another s-bot until the next instant; forced.update_together)."""
+    update_together(controllers, root_context)
