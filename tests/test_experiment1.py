@@ -207,3 +207,26 @@ def test_model_properties_are_measured_in_the_physics():
     assert p["line3_displacement"] < 0.002  # three cannot move it
     table = report.model_table(p["star_speed"], p["line6_speed"], p["line3_displacement"], "planar")
     assert f"{100 * p['star_speed']:.2f} cm/s" in table and "by construction" in table
+
+
+def test_a_robot_gripping_a_free_s_bot_is_not_connected():
+    # In the physics: sbot0 grips the prey, sbot1 grips sbot0 (a chain: both connected);
+    # sbot2 grips sbot3, far from the prey (a free pair: neither connected).
+    from conftest import GRIP_DISTANCE, run_script
+
+    prey_gap = params.PREY_RADIUS + params.SBOT_RADIUS + GRIP_GAP
+    close = "{schedule: [{t: 0, gripper: close, led: red}]}"
+    runner, record = run_script(f"""
+        profile: planar
+        duration: 1
+        noise: false
+        prey: {{x: 0, y: 0}}
+        robots:
+          - {{x: {-prey_gap}, y: 0, controller: {close}}}
+          - {{x: {-prey_gap - GRIP_DISTANCE}, y: 0, controller: {close}}}
+          - {{x: 1.0, y: 1.0, controller: {close}}}
+          - {{x: {1.0 + GRIP_DISTANCE}, y: 1.0}}
+    """)
+    assert sorted(record.final_edges) == [(0, 4), (1, 0), (2, 3)]  # all three grippers closed on a ring
+    metrics = measure(record, 0)
+    assert metrics.connected == 2 and metrics.prey_connections == 1 and metrics.sbot_connections == 2

@@ -19,7 +19,7 @@ def corridor_runner():
         noise: false
         robots:
           - {x: 0.5, y: 0.5}
-    """))
+    """), record=("proximity", "light", "camera_nearest"))  # builds these sensors (the scripted s-bot reads none)
     runner.reset(0)
     return runner
 

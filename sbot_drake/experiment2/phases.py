@@ -34,7 +34,10 @@ def swarm_sizes(grips: np.ndarray) -> np.ndarray:
 
 
 def phases(trace: dict) -> dict[str, bool]:
-    """Which of the four phases the trial shows (module docstring)."""
+    """Which of the four phases the trial shows (module docstring); none for a trial without
+    a trace (one that diverged before its first cycle was recorded)."""
+    if not trace or len(trace.get("x", ())) == 0:
+        return dict.fromkeys(PHASES, False)
     x, y, grips, speaker, gamma = (np.asarray(trace[k]) for k in ("x", "y", "grips", "speaker", "gamma"))
     n = x.shape[1]
     sizes = swarm_sizes(grips)
