@@ -100,7 +100,7 @@ class _Annotations:
         if step == 0:
             self._shown.clear()
             self.add_objects(runner.world.num_robots)
-        t = round(step * params.CONTROL_PERIOD, 9)  # the control instant (the context is 1 us before it)
+        t = round(step * params.CONTROL_PERIOD, 9)  # the control instant, for the keyframes
         scene = runner.scene()
         statuses = runner.gripper.statuses(runner.context)
         centres, _, _ = scene.circles()

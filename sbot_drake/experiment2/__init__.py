@@ -5,5 +5,8 @@ temperature zones.
 Modules: `genotype` (the 1800-bit genotype and its CTRNN parameters), `fitness` (strength,
 Eq. 1-3, and the evaluation function, Eq. 4-5), `corridor` (the world of each trial),
 `fleet` (the batched controller system), `engine` (many trials in one diagram),
-`evaluation` (serial, process and Ray backends), `evolve` (the evolution command).
+`evaluation` (serial, process and Ray backends), `evolve` (the GA runs) and `cmaes`
+(CMA-ES, beyond the paper), `phases` (the four phases of Fig. 13), `postevaluate` (Sec. 5.2's
+post-evaluations), `cluster` (a trial on the per-s-bot cluster diagram), `figures`,
+`bench` (the evaluation benchmark), `commands` (the CLI).
 """

@@ -152,11 +152,12 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     log(f"(b) Fig. 13: {FIG13_CYCLES} cycles")
     fig13_seed = seeds[0]
     b = cluster.run(parameters, fig13_seed, cycles=FIG13_CYCLES)
-    _plot_traces(b, out / "fig13.png", f"Fig. 13: trial seed {fig13_seed}, x_Gamma {b.x_gamma:.2f} m", False)
+    origin = f"generation {provenance['generation']}" if "generation" in provenance else "given network"
+    _plot_traces(b, out / "fig13.png", f"Fig. 13 ({origin}): trial seed {fig13_seed}, x_Gamma {b.x_gamma:.2f} m", False)
     results["fig13"] = {"seed": fig13_seed, "x_gamma": b.x_gamma, "phases": phases(b.trace), "c_end": b.c}
     log(f"(c) Fig. 15: {FIG15_CYCLES} cycles, zones {FIG14_ZONES}")
     c = cluster.run(parameters, fig13_seed, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
-    _plot_traces(c, out / "fig15.png", "Fig. 15: high, low, high, low areas", True)
+    _plot_traces(c, out / "fig15.png", f"Fig. 15 ({origin}): high, low, high, low areas", True)
     results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "disassembles": _disassembles(c, FIG14_ZONES), "c_end": c.c}
     if replays:
         from sbot_drake.replay import write_replay
