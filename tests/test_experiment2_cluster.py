@@ -10,7 +10,7 @@ import pytest
 from sbot_drake import params
 from sbot_drake.cli import main
 from sbot_drake.evolution import save_genotype
-from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
+from sbot_drake.experiment2.cluster import ClusterCorridor
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 from sbot_drake.experiment2.genotype import ENCODING, GRIPPER, LEFT_WHEEL, RIGHT_WHEEL, SPEAKER, CtrnnParameters
 from sbot_drake.experiment2.phases import phases

@@ -149,7 +149,7 @@ def evolve_cmaes(settings: CmaesSettings, out_dir, backend: str = "process", wor
             state["generation"] = generation
             state["numpy_rng"] = np.random.get_state()
             _atomic_pickle(checkpoint, state)
-            provenance = _write_outputs(out, state, settings, command)
+            _write_outputs(out, state, settings, command)
             wall = time.perf_counter() - t0
             done = generation - first + 1
             eta = (settings.generations - generation - 1) * (time.perf_counter() - started) / done

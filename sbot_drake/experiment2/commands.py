@@ -21,7 +21,7 @@ from sbot_drake.experiment1.commands import OptionError, _command_line, _positiv
 
 
 def _evolve_ctrnn(args) -> int:
-    from sbot_drake.experiment2.evaluation import BACKENDS
+    from sbot_drake.parallel import BACKENDS
     from sbot_drake.experiment2.evolve import METHODS, EvolutionSettings, evolve_many, evolve_one
     from sbot_drake.scenario import check_seed
 

@@ -26,7 +26,7 @@ import numpy as np
 from sbot_drake.evolution import trial_seeds
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import decode_genotype
-from sbot_drake.parallel import BACKENDS, WorkerPool, check_backend
+from sbot_drake.parallel import WorkerPool, check_backend
 
 DEFAULT_SCENES = 16  # scenes per engine: the best K measured (README, "Evaluation at scale")
 CHUNKS_PER_WORKER = 4
