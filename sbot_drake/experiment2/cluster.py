@@ -14,6 +14,7 @@ from sbot_drake.actuators.gripper import GripperStatus
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.engine import TrialOutcome
 from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, phototaxis, trial_fitness
+from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
 from sbot_drake.scenario import Ctrnn
 from sbot_drake.trial import TrialRunner
 
@@ -29,13 +30,13 @@ def cluster_scenario(profile: str = corridor.PROFILE, genotype_file: str = "", z
 
 
 def _largest_group(edges, n: int) -> int:
-    label = list(range(n))
-    for _ in range(n):
-        for a, b in edges:
-            if b < n:
-                low = min(label[a], label[b])
-                label[a] = label[b] = low
-    return max(label.count(k) for k in set(label))
+    """c of Eq. 4 from the final (gripper, target) edges (targets >= n: not an s-bot),
+    by the batched engine's kernel."""
+    grips = np.full(n, NO_TARGET, dtype=np.int64)
+    for gripper, target in edges:
+        if target < n:
+            grips[gripper] = target
+    return int(largest_swarmbot(grips, 0, n))
 
 
 class ClusterCorridor:

@@ -276,7 +276,8 @@ class BatchedCorridor:
         done = 0
         while any(slot is not None for slot in slots):
             cycle = self.fleet.cycle(self.fleet_context)
-            steps = self.fleet.read_state(self.fleet_context)["steps"]
+            state = self.fleet.read_state(self.fleet_context)  # once per cycle; a refill changes only its scene
+            steps = state["steps"]
             refilled = False
             unsound = self._unsound_robots(cycle)
             for s, slot in enumerate(slots):
@@ -286,7 +287,7 @@ class BatchedCorridor:
                 final = step >= slot.task.cycles
                 failure = self._divergence(slot, unsound, step, final)
                 if slot.trace is not None and not failure:
-                    self._record(slot, cycle, self.fleet.read_state(self.fleet_context))
+                    self._record(slot, cycle, state)
                 if final or failure:
                     outcomes[owner[s]] = self._finish(slot, cycle, failure)
                     done += 1
