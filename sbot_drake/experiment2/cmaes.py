@@ -17,19 +17,18 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
 import pickle
-import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
-from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text
+from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
-from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
+from sbot_drake.experiment2.evaluation import make_evaluator
+from sbot_drake.experiment2.evolve import EvolutionSettings
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -48,19 +47,7 @@ def to_network(x) -> np.ndarray:
     return flat
 
 
-@dataclass(frozen=True)
-class CmaesSettings:
-    seed: int = 0
-    generations: int = 1000
-    population: int = 100
-    trials: int = 5
-    cycles: int = 600
-
-    def evaluation(self, scenes: int) -> EvaluationSettings:
-        return EvaluationSettings(run_seed=self.seed, trials=self.trials, cycles=self.cycles, scenes=scenes)
-
-
-_DEFINING = ("seed", "population", "trials", "cycles")
+_DEFINING = ("seed", "population", "trials", "cycles")  # the GA's settings; `parents` unused here
 
 
 def save_parameters(path: Path, parameters, provenance: dict) -> None:
@@ -80,21 +67,7 @@ def load_parameters_file(path: Path) -> tuple[np.ndarray, dict]:
     return values, dict(data.get("provenance", {}), file=str(path))
 
 
-def _atomic_pickle(path: Path, state: dict) -> None:
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(handle, "wb") as stream:
-            pickle.dump(state, stream)
-            stream.flush()
-            os.fsync(stream.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-        raise
-
-
-def _load_state(path: Path, settings: CmaesSettings) -> dict:
+def _load_state(path: Path, settings: EvolutionSettings) -> dict:
     try:
         state = pickle.loads(path.read_bytes())
         if not isinstance(state, dict) or state.get("format") != "sbot_drake.cmaes_checkpoint":
@@ -107,7 +80,7 @@ def _load_state(path: Path, settings: CmaesSettings) -> dict:
     return state
 
 
-def evolve_cmaes(settings: CmaesSettings, out_dir, backend: str = "process", workers: int = 2, scenes: int = 16,
+def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process", workers: int = 2, scenes: int = 16,
                  address: str | None = None, resume: bool = False, log=print, command: str = "") -> dict:
     """Run (or resume) one CMA-ES run into `out_dir`; returns the best network's provenance."""
     import cma
@@ -148,7 +121,7 @@ def evolve_cmaes(settings: CmaesSettings, out_dir, backend: str = "process", wor
                 state["best"] = {"fitness": float(fitness[top]), "generation": generation, "x": np.asarray(points[top]).copy()}
             state["generation"] = generation
             state["numpy_rng"] = np.random.get_state()
-            _atomic_pickle(checkpoint, state)
+            atomic_write_bytes(checkpoint, pickle.dumps(state))
             _write_outputs(out, state, settings, command)
             wall = time.perf_counter() - t0
             done = generation - first + 1
@@ -161,7 +134,7 @@ def evolve_cmaes(settings: CmaesSettings, out_dir, backend: str = "process", wor
     return _write_outputs(out, state, settings, command)
 
 
-def _write_outputs(out: Path, state: dict, settings: CmaesSettings, command: str) -> dict:
+def _write_outputs(out: Path, state: dict, settings: EvolutionSettings, command: str) -> dict:
     history = state["history"]
     buffer = io.StringIO()
     writer = csv.writer(buffer)

@@ -144,11 +144,9 @@ def evolve_one(settings: EvolutionSettings, out_dir, method: str = "ga", **optio
     """One run with the paper's GA or with CMA-ES (experiment2/cmaes.py), same budget."""
     if method == "ga":
         return evolve_ctrnn(settings, out_dir, **options)
-    from sbot_drake.experiment2.cmaes import CmaesSettings, evolve_cmaes
+    from sbot_drake.experiment2.cmaes import evolve_cmaes  # here: cmaes imports this module
 
-    cmaes = CmaesSettings(seed=settings.seed, generations=settings.generations, population=settings.population,
-                          trials=settings.trials, cycles=settings.cycles)
-    return evolve_cmaes(cmaes, out_dir, **options)
+    return evolve_cmaes(settings, out_dir, **options)
 
 
 def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, method: str = "ga", **options) -> list[dict]:
