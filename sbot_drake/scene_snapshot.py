@@ -24,7 +24,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from sbot_drake import params
 from sbot_drake.controllers.base import NUM_COMMANDS, Command
 from sbot_drake.scene import Colour, Light, Scene, TemperatureZone
-from sbot_drake.sensors.geometry import wrap_angle
+from sbot_drake.kernels.vision import wrap_angles
 
 SEED, NOISE_ON = 0, 1  # indices into the numeric parameter
 MIN_ZONE_CAPACITY = 4  # temperature zones a trial may set (Fig. 14's corridor needs 3)
@@ -113,8 +113,8 @@ class SceneSnapshot(LeafSystem):
             w, x, y, z = quaternion.T
             xy = base[:, 4:6]
             chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0] of a unit quaternion
-        turret_yaw = wrap_angle(chassis_yaw + q[self._turret_q].sum(axis=1))
-        chassis_yaw = wrap_angle(chassis_yaw)
+        turret_yaw = wrap_angles(chassis_yaw + q[self._turret_q].sum(axis=1))
+        chassis_yaw = wrap_angles(chassis_yaw)
         commands = np.array([port.Eval(context) for port in self._commands]).reshape(-1, NUM_COMMANDS)
         parameter = context.get_numeric_parameter(0).value()
         time = context.get_time()

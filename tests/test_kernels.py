@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from sbot_drake import params
+from sbot_drake.kernels import modular, vision
 from sbot_drake.kernels.gripper import NO_TARGET, connected, grasp_target, largest_swarmbot
 from sbot_drake.kernels.noise import draw_counter_noise, fill_draws
 from sbot_drake.kernels.sensors import light_front_back, sound, temperature, traction4
@@ -96,3 +97,88 @@ def test_counter_noise_depends_only_on_seed_step_robot_channel():
     out = np.empty((9, 34))
     fill_draws(np.array([1, 2, 7], dtype=np.uint64), np.array([0, 0, 3], dtype=np.uint64), 3, np.zeros(3, dtype=np.int64), out)
     np.testing.assert_array_equal(out[6:9], a)
+
+
+# ---- Experiment 1's perception and modular controller (kernels/vision.py, kernels/modular.py)
+
+def test_rays_first_circle_and_wall_hits():
+    centres = np.array([[1.0, 0.0], [2.0, 0.0], [0.0, 0.0]])
+    radii = np.array([0.25, 0.5, 0.058])
+    # along +x from the origin, own body (row 2) left out: the nearer circle's edge at 0.75 m
+    assert vision.first_circle_hit(0.0, 0.0, 1.0, 0.0, centres, radii, 2) == (0.75, 0)
+    # pointing away: nothing
+    assert vision.first_circle_hit(0.0, 0.0, -1.0, 0.0, centres, radii, 2) == (math.inf, -1)
+    # inside circle 1 (and not skipping it): distance 0, whichever way
+    assert vision.first_circle_hit(2.1, 0.0, 0.0, 1.0, centres, radii, -1) == (0.0, 1)
+    walls = np.array([[3.0, -1.0, 3.0, 1.0], [0.5, 2.0, 0.5, 3.0]])
+    assert vision.first_segment_hit(0.0, 0.0, 1.0, 0.0, walls) == pytest.approx(3.0)
+    assert vision.first_segment_hit(0.0, 0.0, 0.0, 1.0, walls) == math.inf  # misses the second wall's span
+    assert vision.first_segment_hit(3.0, 5.0, 0.0, 1.0, walls) == math.inf  # parallel to the first
+
+
+def test_proximity_response_curve_and_noise_bounds():
+    # a wall 5 cm in front of sensor 0 (the turret points +x): (1 - d / range)^2
+    walls = np.array([[params.SBOT_RADIUS + 0.05, -1.0, params.SBOT_RADIUS + 0.05, 1.0]])
+    xy, own = np.zeros((1, 2)), np.zeros(1, dtype=np.int64)
+    out = np.empty((1, params.PROXIMITY_COUNT))
+    vision.proximity(xy, np.zeros(1), own, xy.copy(), np.array([params.SBOT_RADIUS]), walls,
+                     np.zeros((1, params.PROXIMITY_COUNT)), out)
+    assert out[0, 0] == pytest.approx((1 - 0.05 / params.PROXIMITY_RANGE) ** 2)
+    assert out[0, params.PROXIMITY_COUNT // 2] == 0.0  # looking away from the wall
+    for draw in (-1.0, 1.0):
+        vision.proximity(xy, np.zeros(1), own, xy.copy(), np.array([params.SBOT_RADIUS]), walls,
+                         np.full((1, params.PROXIMITY_COUNT), draw), out)
+        assert np.all((0.0 <= out) & (out <= 1.0))
+        assert out[0, 0] == pytest.approx((1 - 0.05 / params.PROXIMITY_RANGE) ** 2 + NOISE * draw)
+
+
+def test_camera_occlusion_order_and_lights():
+    from sbot_drake.scene import Colour
+
+    # observer 0 at the origin; a blue s-bot at 0.3 m hides a red one right behind it at
+    # 0.6 m; a green one at 0.4 m to the left is seen; a light beyond a wall is hidden,
+    # another is seen
+    r = params.SBOT_RADIUS
+    centres = np.array([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0], [0.0, 0.4]])
+    colours = np.array([int(Colour.BLUE), int(Colour.BLUE), int(Colour.RED), int(Colour.GREEN)])
+    lights = np.array([[-2.0, 0.0], [0.0, -2.0]])
+    walls = np.array([[-1.0, -0.5, -1.0, 0.5]])
+    out = [np.zeros((1, 6)), np.zeros((1, 6)), np.zeros((1, 6), dtype=np.int64), np.zeros((1, 6), dtype=np.int64),
+           np.zeros(1, dtype=np.int64)]
+    vision.camera(centres[:1].copy(), np.array([0.5]), np.zeros(1, dtype=np.int64), centres, np.full(4, r), colours,
+                  lights, walls, params.CAMERA_RANGE, np.zeros(1), np.zeros(1), *out)
+    ranges, bearings, codes, indices, counts = out
+    assert counts[0] == 3
+    assert indices[0, :3].tolist() == [1, 3, -2]  # nearest first; light 1 is index -1 - 1
+    assert codes[0, :3].tolist() == [int(Colour.BLUE), int(Colour.GREEN), int(Colour.LIGHT)]
+    np.testing.assert_allclose(ranges[0, :3], [0.3, 0.4, 2.0])
+    np.testing.assert_allclose(bearings[0, :3], [-0.5, math.pi / 2 - 0.5, -math.pi / 2 - 0.5])  # turret frame
+
+
+def test_features_rules_on_arrays():
+    from sbot_drake.scene import Colour
+
+    red, blue = int(Colour.RED), int(Colour.BLUE)
+    # rows: red ahead far; red to the left; red to the right; nothing; blue nearer in the red's direction
+    ranges = np.array([[0.5, 0], [0.5, 0], [0.5, 0], [0, 0], [0.3, 0.5]], dtype=float)
+    bearings = np.array([[0.05, 0], [0.3, 0], [-0.3, 0], [0, 0], [0.1, 0.0]], dtype=float)
+    codes = np.array([[red, 0], [red, 0], [red, 0], [0, 0], [blue, red]], dtype=np.int64)
+    counts = np.array([1, 1, 1, 0, 2], dtype=np.int64)
+    out = np.empty((5, 2), dtype=np.int64)
+    vision.features(ranges, bearings, codes, counts, out)
+    assert out.tolist() == [[1, 1], [1, 0], [0, 1], [0, 0], [0, 0]]
+
+
+def test_perceptron_and_alignment_kernels():
+    weights = np.zeros((2, 15))
+    weights[1, 4], weights[1, 5], weights[1, 13] = math.log(3.0), 1.0, -1.0  # bias of N5; w_16; w_47
+    inputs = np.array([[1, 1, 0.5, 0.5], [1, 0, 0.0, 1.0]], dtype=float)
+    out = np.empty((2, 3))
+    modular.perceptron(weights, inputs, out)
+    np.testing.assert_allclose(out, [[0.5, 0.5, 0.5], [0.75, 1 / (1 + math.exp(-1)), 1 / (1 + math.e)]])
+    v = params.WHEEL_SPEED_LIMIT
+    # target straight ahead of the chassis: full speed on both treels, chassis kept on it
+    assert modular.alignment(0.2, -0.2, -0.2) == pytest.approx((-0.2, 0.0, False, v, v))
+    # far to the left: hard alignment, turning left (right treel forward)
+    turret, mismatch, hard, left, right = modular.alignment(2.0, 0.0, 0.0)
+    assert hard and mismatch == pytest.approx(2.0) and right > 0 > left and turret == pytest.approx(-2.0)

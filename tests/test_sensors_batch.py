@@ -19,6 +19,8 @@ from sbot_drake.sensors.light import front_back, front_back_indices, light, ligh
 from sbot_drake.sensors.proximity import proximity, proximity_all
 from sbot_drake.sensors.sound import sound, sound_all
 
+import vision_reference
+
 SEEDS = (0, 1, 2)
 SIZES = (1, 6, 48)
 
@@ -66,12 +68,19 @@ def test_camera_batch_equals_one_observer(seed, num_robots, noise):
         assert sum(len(detect(scene, i)) for i in range(num_robots)) > num_robots  # rings, not only lights
 
 
-@pytest.mark.parametrize("seed, num_robots, noise", [case for case in CASES if case[1] > 1])
-def test_camera_prefilter_leaves_out_only_bodies_that_cannot_matter(seed, num_robots, noise, monkeypatch):
+@pytest.mark.parametrize("seed, num_robots, noise", CASES)
+def test_compiled_camera_and_proximity_agree_with_the_numpy_reference(seed, num_robots, noise):
+    """The kernels against the numpy implementation they replaced (tests/vision_reference.py):
+    the same detections in the same order, ranges and bearings equal to rounding."""
     scene = random_scene(seed, num_robots, noise)
-    filtered = detect_all(fresh(scene))
-    monkeypatch.setattr(camera, "_DISTANCE_MARGIN", np.inf)  # every body tested against every ray
-    assert detect_all(fresh(scene)) == filtered
+    for near in (CAMERA_RANGE, CAMERA_RANGE / 2):
+        compiled, reference = detect_all(fresh(scene), near), vision_reference.detect_all(fresh(scene), near)
+        for ours, theirs in zip(compiled, reference, strict=True):
+            assert [(d.colour, d.index) for d in ours] == [(d.colour, d.index) for d in theirs]
+            np.testing.assert_allclose([(d.range, d.bearing) for d in ours], [(d.range, d.bearing) for d in theirs],
+                                       rtol=0, atol=1e-12)
+    np.testing.assert_allclose(proximity_all(fresh(scene)), vision_reference.proximity_all(fresh(scene)),
+                               rtol=0, atol=1e-12)
 
 
 @pytest.mark.parametrize("seed, num_robots, noise", CASES)

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from sbot_drake import params
+from sbot_drake.kernels import modular as modular_kernels
 from sbot_drake.signals import GripperStatus
 from sbot_drake.scene import Colour
 from sbot_drake.sensors.camera import Detection
@@ -116,10 +117,12 @@ class Action:
 
 
 def perceptron(weights: np.ndarray, inputs) -> np.ndarray:
-    """(N5, N6, sigma_7) from the 15 `weights` and inputs (N1, N2, N3, N4) (Fig. 7)."""
-    w = np.asarray(weights, dtype=float).reshape(3, 5)
-    x = np.append(np.asarray(inputs, dtype=float), 1.0)  # N_b = 1
-    return 1.0 / (1.0 + np.exp(-(w @ x)))
+    """(N5, N6, sigma_7) from the 15 `weights` and inputs (N1, N2, N3, N4) (Fig. 7), by the
+    compiled kernel (kernels/modular.perceptron)."""
+    out = np.empty((1, 3))
+    modular_kernels.perceptron(np.asarray(weights, dtype=float).reshape(1, NUM_WEIGHTS),
+                               np.asarray(inputs, dtype=float).reshape(1, 4), out)
+    return out[0]
 
 
 def wheel_speed(n: float) -> float:

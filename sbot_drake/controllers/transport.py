@@ -49,7 +49,7 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.controllers.assembly import Action, Mode, ModuleState, Percepts
 from sbot_drake.scene import Colour
-from sbot_drake.sensors.geometry import wrap_angle
+from sbot_drake.kernels import modular as modular_kernels
 from sbot_drake.signals import START_RULES  # noqa: F401 - the rules' names live with the schema's
 
 
@@ -116,12 +116,12 @@ def _stand_still(s: ModuleState, lines: tuple[str, ...]) -> tuple[Action, Module
 def _transport_move(p: Percepts, s: ModuleState) -> tuple[Action, ModuleState]:
     """Lines 3-13 of Algorithm II (the body of the repeat loop)."""
     alpha = target_direction(p, s.alpha)  # line 3
-    turret = s.turret_command + wrap_angle(-alpha - s.turret_command)  # chassis onto alpha
-    mismatch = float(wrap_angle(alpha + p.turret_angle))  # target bearing in the chassis frame
+    # the chassis onto alpha (turret set-point), the target's bearing in the chassis frame
+    # and the treels of lines 9 and 11 (kernels/modular.alignment)
+    turret, mismatch, hard, left, right = modular_kernels.alignment(alpha, s.turret_command, p.turret_angle)
     stagnant = s.stagnant_steps + 1 if stalled(p) else 0
     s = replace(s, alpha=alpha, turret_command=turret, stagnant_steps=stagnant)
     red = dict(turret_angle=turret, gripper_close=True, led=Colour.RED)
-    v = params.WHEEL_SPEED_LIMIT
     if s.recovery_steps > 0:  # line 6, continued: backing off
         back = params.RECOVERY_WHEEL_SPEED
         return Action(back, back, **red, lines=("II.3", "II.6")), replace(s, recovery_steps=s.recovery_steps - 1, stagnant_steps=0)
@@ -133,10 +133,7 @@ def _transport_move(p: Percepts, s: ModuleState) -> tuple[Action, ModuleState]:
         resume = math.ceil(backed_off / params.RECOVERY_BEAT - 1e-9) * params.RECOVERY_BEAT
         return (Action(back, back, **red, lines=("II.3", "II.4", "II.6")),
                 replace(s, recovery_steps=params.RECOVERY_STEPS - 1, stagnant_steps=0, resume_at=resume))
-    if abs(mismatch) > params.HARD_ALIGNMENT_ANGLE:  # line 7: risk of stagnation
-        spin = float(np.clip(params.HARD_ALIGNMENT_GAIN * mismatch, -v, v))  # line 9: turn on the spot
-        return Action(-spin, spin, **red, lines=("II.3", "II.4", "II.7", "II.9")), s
+    if hard:  # line 7: risk of stagnation -> line 9: hard alignment, turn on the spot
+        return Action(left, right, **red, lines=("II.3", "II.4", "II.7", "II.9")), s
     # line 11: soft alignment and forward motion: outer treel at full speed
-    inner = v * (1.0 - abs(mismatch) / params.HARD_ALIGNMENT_ANGLE)
-    left, right = (inner, v) if mismatch > 0 else (v, inner)
     return Action(left, right, **red, lines=("II.3", "II.4", "II.7", "II.11")), s

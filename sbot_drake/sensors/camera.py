@@ -24,8 +24,9 @@ Visibility and the range limit are decided on the true geometry.
 Bearings are in the turret frame (the camera's heading is the turret yaw), wrapped to
 (-pi, pi], positive to the left (counter-clockwise).
 
-All robots' views are computed together, once per scene (`detect_all`, kept in
-`Scene.memo`); `detect` and each robot's `Camera` system take one robot's list.
+All robots' views are computed together, once per scene, by the compiled kernel
+(kernels/vision.camera; `detect_all`, kept in `Scene.memo`); `detect` and each robot's
+`Camera` system take one robot's list.
 """
 from __future__ import annotations
 
@@ -34,15 +35,10 @@ from dataclasses import dataclass
 import numpy as np
 from pydrake.systems.framework import BasicVector, Context
 
-from sbot_drake.params import CAMERA_OCCLUSION_RAYS, CAMERA_RANGE, NOISE_FRACTION
+from sbot_drake.kernels import vision
+from sbot_drake.params import CAMERA_RANGE
 from sbot_drake.scene import Colour, Scene
 from sbot_drake.sensors.scene_sensor import SceneSensor, robot_indices
-from sbot_drake.sensors.geometry import (
-    first_circle_hit,
-    first_segment_hit,
-    unit_vectors,
-    wrap_angle,
-)
 
 
 @dataclass(frozen=True)
@@ -62,14 +58,7 @@ class Detection:
     index: int
 
 
-# Perpendicular offsets, as fractions of the target's radius, of the rays through the middle
-# of each of the CAMERA_OCCLUSION_RAYS equal-width slices of a ring's silhouette.
-_SLICE_OFFSETS = (2 * np.arange(CAMERA_OCCLUSION_RAYS) + 1) / CAMERA_OCCLUSION_RAYS - 1
 _COLOURS = {int(colour): colour for colour in Colour}
-# Slack of the prefilter that picks, per sight line, the bodies its rays are cast against:
-# far above the rounding of the exact ray test, far below any body's size.
-_ANGLE_MARGIN = 1e-7  # rad
-_DISTANCE_MARGIN = 1e-9  # m
 
 
 def detect(scene: Scene, i: int, max_range: float = CAMERA_RANGE) -> list[Detection]:
@@ -81,92 +70,42 @@ def detect(scene: Scene, i: int, max_range: float = CAMERA_RANGE) -> list[Detect
     return list(scene.memo(("camera", max_range), lambda: detect_all(scene, max_range))[i])
 
 
+def detection_arrays(scene: Scene, max_range: float = CAMERA_RANGE, robots: np.ndarray | None = None):
+    """The views of `robots` (indices; default all) as arrays, from the compiled kernel
+    (kernels/vision.camera): ranges (m), bearings (rad), codes (`Colour`), indices
+    (n, K + L) and counts (n,); row r's first counts[r] columns hold its detections,
+    nearest first."""
+    robots = robot_indices(scene, robots)
+    centres, radii, colours = scene.circles()
+    light_xy = np.array([light.xy for light in scene.lights], dtype=float).reshape(-1, 2)
+    n, width = len(robots), len(centres) + len(light_xy)
+    ranges, bearings = np.zeros((n, width)), np.zeros((n, width))
+    codes, indices = np.zeros((n, width), dtype=np.int64), np.zeros((n, width), dtype=np.int64)
+    counts = np.zeros(n, dtype=np.int64)
+    vision.camera(
+        np.ascontiguousarray(scene.robot_xy[robots], dtype=float),
+        np.ascontiguousarray(scene.turret_yaw[robots], dtype=float),
+        robots.astype(np.int64), np.ascontiguousarray(centres, dtype=float), np.asarray(radii, dtype=float),
+        np.asarray(colours, dtype=np.int64), light_xy, np.ascontiguousarray(scene.walls, dtype=float).reshape(-1, 4),
+        float(max_range), np.ascontiguousarray(scene.noise_block("camera_range")[robots, 0]),
+        np.ascontiguousarray(scene.noise_block("camera_bearing")[robots, 0]),
+        ranges, bearings, codes, indices, counts,
+    )
+    return ranges, bearings, codes, indices, counts
+
+
 def detect_all(
     scene: Scene, max_range: float = CAMERA_RANGE, robots: np.ndarray | None = None
 ) -> list[list[Detection]]:
-    """What the cameras of `robots` (indices; default all) see: one list per robot, nearest first.
-
-    All observers in one pass: every sight line (from an observer to a lit ring in range or
-    to a light) gets CAMERA_OCCLUSION_RAYS rays (a light's all along its one direction), and
-    all rays are cast together. A ray is tested only against the bodies that could hide its
-    target or reach the ray first: those whose silhouette, seen by the observer, overlaps
-    the target's and whose nearest point is no farther than the target's centre, and any
-    body the observer is inside. Any other body is entered, if at all, beyond the target,
-    so leaving it out changes nothing. `detect_all(scene, r, [i])[0]` equals
-    `detect(scene, i, r)`: the same computation with one observer.
-    """
-    robots = robot_indices(scene, robots)
-    centres, radii, colours = scene.circles()
-    num_circles = len(centres)
-    light_xy = np.array([light.xy for light in scene.lights], dtype=float).reshape(-1, 2)
-
-    # Sight lines from every observer (rows) to every body, then to every light (columns).
-    origins = scene.robot_xy[robots]  # (n, 2)
-    offsets = np.vstack([centres, light_xy])[None, :, :] - origins[:, None, :]  # (n, K + L, 2)
-    distances = np.hypot(offsets[..., 0], offsets[..., 1])
-    directions = np.arctan2(offsets[..., 1], offsets[..., 0])
-    apparent = np.zeros_like(distances)  # sin(angular half-width); a light is a point
-    body_distances = distances[:, :num_circles]
-    # An observer on a body's centre (its own, or one it is inside) sees it all around: 1.
-    apparent[:, :num_circles] = np.minimum(
-        np.divide(radii, body_distances, out=np.ones_like(body_distances), where=body_distances > 0.0), 1.0
-    )
-    half_width = np.arcsin(apparent)
-    own = np.arange(num_circles) == robots[:, None]  # the camera does not see its body
-    sights = np.ones(distances.shape, dtype=bool)  # every light, and the lit rings in range
-    sights[:, :num_circles] = (colours != Colour.OFF) & (body_distances <= max_range) & ~own
-    row, target = np.nonzero(sights)  # (P,) observer's row and sight line's column
-    target_distance = distances[row, target][:, None]
-    target_direction = directions[row, target][:, None]
-    is_light = target >= num_circles
-
-    # The bodies each sight line's rays are tested against (see the docstring): (P, K).
-    nearest_point = (body_distances - radii)[row]  # m; <= 0 inside the body
-    across = np.abs(directions[row, :num_circles] - target_direction)  # in [0, 2 pi)
-    across = np.minimum(across, 2 * np.pi - across)  # angle between body and target (rad)
-    candidate = ~own[row] & (
-        (across <= half_width[row, target][:, None] + half_width[row, :num_circles] + _ANGLE_MARGIN)
-        & (nearest_point <= target_distance + _DISTANCE_MARGIN)
-        | (nearest_point <= _DISTANCE_MARGIN)
-    )
-    sight, body = np.nonzero(candidate)
-
-    # Rays laid out (CAMERA_OCCLUSION_RAYS, P): ray s * P + p is slice s of sight line p.
-    num_sights = len(target)
-    slice_angles = target_direction.T + np.arcsin(_SLICE_OFFSETS[:, None] * apparent[row, target])
-    ray_directions = unit_vectors(slice_angles).reshape(-1, 2)
-    ray_origins = np.tile(origins[row], (CAMERA_OCCLUSION_RAYS, 1))
-    ray = (np.arange(CAMERA_OCCLUSION_RAYS)[:, None] * num_sights + sight).ravel()
-    body_distance, body_index = first_circle_hit(
-        ray_origins, ray_directions, centres, radii, ray, np.tile(body, CAMERA_OCCLUSION_RAYS)
-    )
-    wall_distance = first_segment_hit(ray_origins, ray_directions, scene.walls)
-    body_distance, body_index, wall_distance = (
-        a.reshape(CAMERA_OCCLUSION_RAYS, num_sights) for a in (body_distance, body_index, wall_distance)
-    )
-    ring_ray_clear = (body_index == target) & (body_distance < wall_distance)
-    # A light is hidden by walls only (it stands above the bodies); a light on a wall's face
-    # is not hidden by that face (rounding must not decide it).
-    light_ray_clear = wall_distance > target_distance.T - 1e-6
-    seen = np.flatnonzero(np.where(is_light, light_ray_clear, ring_ray_clear).any(axis=0))
-
-    row, target, robot = row[seen], target[seen], robots[row[seen]]
-    ranges = distances[row, target] + NOISE_FRACTION * max_range * scene.noise_block("camera_range")[robot, 0]
-    bearings = wrap_angle(
-        directions[row, target] - scene.turret_yaw[robot]
-        + NOISE_FRACTION * np.pi * scene.noise_block("camera_bearing")[robot, 0]
-    )
-    codes = np.where(is_light[seen], int(Colour.LIGHT), colours.take(target, mode="clip"))
-    indices = np.where(is_light[seen], num_circles - 1 - target, target)  # light k: -1 - k
-    order = np.lexsort((ranges, row))  # by observer, then range; ties keep rings first
-    detections = [
-        Detection(r, b, _COLOURS[c], k)
-        for r, b, c, k in zip(
-            ranges[order].tolist(), bearings[order].tolist(), codes[order].tolist(), indices[order].tolist()
-        )
+    """What the cameras of `robots` (indices; default all) see: one list per robot, nearest
+    first (`detection_arrays` as `Detection` lists). `detect_all(scene, r, [i])[0]` equals
+    `detect(scene, i, r)`: the same computation with one observer."""
+    ranges, bearings, codes, indices, counts = detection_arrays(scene, max_range, robots)
+    return [
+        [Detection(r, b, _COLOURS[c], k) for r, b, c, k in zip(
+            ranges[row, :n].tolist(), bearings[row, :n].tolist(), codes[row, :n].tolist(), indices[row, :n].tolist())]
+        for row, n in enumerate(counts.tolist())
     ]
-    bounds = np.cumsum(np.bincount(row, minlength=len(robots))).tolist()
-    return [detections[a:b] for a, b in zip([0] + bounds[:-1], bounds)]
 
 
 _NEAREST_COLOURS = (Colour.RED, Colour.BLUE, Colour.LIGHT)

@@ -32,44 +32,30 @@ blue object's bearing and the red one's:
    (0, 1) if alpha < -alpha_ahead (red to the right).
    The wider "ahead" cone near the ring reflects the gripper's large acceptance area
    (Sec. 3): close to the target a coarse alignment suffices to grasp.
+
+The rules run in the compiled kernel kernels/vision.features (over arrays of robots);
+`extract_features` and the `FeatureExtraction` system call it with one robot.
 """
 from __future__ import annotations
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, Context, LeafSystem
 
-from sbot_drake.params import (
-    FEATURE_AHEAD_FAR,
-    FEATURE_BLUE_ANGLE,
-    FEATURE_AHEAD_NEAR,
-    FEATURE_COLLISION_DISTANCE,
-    FEATURE_RED_FIELD,
-)
-from sbot_drake.scene import Colour
+from sbot_drake.kernels import vision
 from sbot_drake.sensors.camera import Detection
-from sbot_drake.sensors.geometry import wrap_angle
 
 
 def extract_features(detections: list[Detection]) -> tuple[int, int]:
-    """(N1, N2) in {0, 1}^2 from one camera's detections (any order; see module docstring)."""
-    reds = [d for d in detections if d.colour == Colour.RED and abs(d.bearing) <= FEATURE_RED_FIELD]
-    if not reds:
-        return 0, 0
-    red = min(reds, key=lambda d: d.range)
-    if any(d.colour == Colour.BLUE and d.range < red.range and blue_matters(d, red) for d in detections):
-        return 0, 0
-    ahead = FEATURE_AHEAD_NEAR if red.range < FEATURE_COLLISION_DISTANCE else FEATURE_AHEAD_FAR
-    if abs(red.bearing) <= ahead:
-        return 1, 1
-    return (1, 0) if red.bearing > 0 else (0, 1)
-
-
-def blue_matters(blue: Detection, red: Detection) -> bool:
-    """Rule 1(c)'s test of a blue object nearer than the red one: within FEATURE_BLUE_ANGLE
-    of the red object's direction (|beta|), or near (d_b < D) and in the field ahead."""
-    beta = wrap_angle(blue.bearing - red.bearing)
-    near_ahead = blue.range < FEATURE_COLLISION_DISTANCE and abs(blue.bearing) <= FEATURE_RED_FIELD
-    return near_ahead or abs(beta) <= FEATURE_BLUE_ANGLE
+    """(N1, N2) in {0, 1}^2 from one camera's detections (any order; see module docstring),
+    by the compiled kernel (kernels/vision.features)."""
+    n = len(detections)
+    ranges = np.array([d.range for d in detections], dtype=float).reshape(1, n)
+    bearings = np.array([d.bearing for d in detections], dtype=float).reshape(1, n)
+    codes = np.array([int(d.colour) for d in detections], dtype=np.int64).reshape(1, n)
+    out = np.zeros((1, 2), dtype=np.int64)
+    vision.features(ranges, bearings, codes, np.array([n], dtype=np.int64), out)
+    return int(out[0, 0]), int(out[0, 1])
 
 
 class FeatureExtraction(LeafSystem):

@@ -11,18 +11,17 @@ at distance d (m) from the sensor, 0 when nothing is within range: 1 on contact,
 quadratically, like the reflected IR intensity an s-bot measures. Noise: + NOISE_FRACTION
 times the saturation (1) times a uniform draw, clipped to [0, 1] (`scene_sensor.add_noise`).
 
-All robots' readings are computed together, once per scene (`proximity_all`).
+All robots' readings are computed together, once per scene, by the compiled kernel
+(kernels/vision.proximity; `proximity_all`).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from sbot_drake.params import PROXIMITY_COUNT, PROXIMITY_RANGE, SBOT_RADIUS
+from sbot_drake.kernels import vision
+from sbot_drake.params import PROXIMITY_COUNT
 from sbot_drake.scene import Scene
-from sbot_drake.sensors.scene_sensor import SceneSensor, add_noise, memo_row, robot_indices
-from sbot_drake.sensors.geometry import first_circle_hit, first_segment_hit, unit_vectors
-
-_SENSOR_ANGLES = 2 * np.pi * np.arange(PROXIMITY_COUNT) / PROXIMITY_COUNT  # rad, turret frame
+from sbot_drake.sensors.scene_sensor import SceneSensor, memo_row, robot_indices
 
 
 def proximity(scene: Scene, i: int) -> np.ndarray:
@@ -34,24 +33,19 @@ def proximity(scene: Scene, i: int) -> np.ndarray:
 
 
 def proximity_all(scene: Scene, robots: np.ndarray | None = None) -> np.ndarray:
-    """(n, PROXIMITY_COUNT) readings of the IR sensors of `robots` (indices; default all)."""
+    """(n, PROXIMITY_COUNT) readings of the IR sensors of `robots` (indices; default all),
+    computed by the compiled kernel (kernels/vision.proximity)."""
     robots = robot_indices(scene, robots)
-    count = PROXIMITY_COUNT
-    origins = scene.robot_xy[robots]  # (n, 2)
     centres, radii, _ = scene.circles()
-    offsets = centres[None, :, :] - origins[:, None, :]  # (n, K, 2)
-    gaps = np.hypot(offsets[..., 0], offsets[..., 1]) - radii - SBOT_RADIUS  # edge to edge (m)
-    # Each sensor's ray is tested against the bodies within range, not the robot's own.
-    row, body = np.nonzero((gaps < PROXIMITY_RANGE) & (np.arange(len(centres)) != robots[:, None]))
-    ray_origins = np.repeat(origins, count, axis=0)  # ray row * count + k: sensor k of the row
-    ray_directions = unit_vectors(scene.turret_yaw[robots, None] + _SENSOR_ANGLES).reshape(-1, 2)
-    ray = (row[:, None] * count + np.arange(count)).ravel()
-    body_distance, _ = first_circle_hit(ray_origins, ray_directions, centres, radii, ray, np.repeat(body, count))
-    # Cast from the centre: the sensor's ray is the same ray from SBOT_RADIUS on.
-    wall_distance = first_segment_hit(ray_origins, ray_directions, scene.walls)
-    from_sensor = (np.minimum(body_distance, wall_distance) - SBOT_RADIUS).reshape(-1, count)
-    reading = np.clip(1.0 - from_sensor / PROXIMITY_RANGE, 0.0, 1.0) ** 2
-    return add_noise(reading, scene.noise_block("proximity")[robots])
+    out = np.zeros((len(robots), PROXIMITY_COUNT))
+    vision.proximity(
+        np.ascontiguousarray(scene.robot_xy[robots], dtype=float),
+        np.ascontiguousarray(scene.turret_yaw[robots], dtype=float), robots.astype(np.int64),
+        np.ascontiguousarray(centres, dtype=float), np.asarray(radii, dtype=float),
+        np.ascontiguousarray(scene.walls, dtype=float).reshape(-1, 4),
+        np.ascontiguousarray(scene.noise_block("proximity")[robots]), out,
+    )
+    return out
 
 
 class Proximity(SceneSensor):

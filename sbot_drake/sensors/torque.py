@@ -22,7 +22,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from sbot_drake import params
-from sbot_drake.sensors.geometry import wrap_angle
+from sbot_drake.kernels.vision import wrap_angle
 
 SATURATION = np.array([params.DRIVE_FORCE_LIMIT / 2, params.DRIVE_FORCE_LIMIT / 2, params.TURRET_TORQUE_LIMIT])
 
