@@ -38,6 +38,8 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
+import time
 import traceback
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures.process import BrokenProcessPool
@@ -88,10 +90,25 @@ def check_backend(backend: str) -> str:
     return backend
 
 
-def _init_child(factory: Callable[..., Any], init_args: tuple) -> None:
-    """Process initializer: ignore Ctrl-C (the parent stops us) and build the worker."""
+PARENT_CHECK_PERIOD = 1.0  # s between a child's checks that its parent is alive
+
+
+def _exit_when_orphaned(parent: int) -> None:
+    """Child thread: end this process once its parent has died (SIGKILL, SIGTERM: no chance
+    to stop us). The task queue's pipe does not tell a spawned child (its siblings hold the
+    pipe open too), so without this check orphaned workers would sleep forever."""
+    while os.getppid() == parent:
+        time.sleep(PARENT_CHECK_PERIOD)
+    os._exit(1)
+
+
+def _init_child(factory: Callable[..., Any], init_args: tuple, parent: int | None = None) -> None:
+    """Process initializer: ignore Ctrl-C (the parent stops us), end with the parent
+    (`parent`: its pid), and build the worker."""
     global _CHILD_WORKER, _CHILD_INIT_ERROR
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if parent is not None:
+        threading.Thread(target=_exit_when_orphaned, args=(parent,), daemon=True).start()
     try:
         _CHILD_WORKER = factory(*init_args)
     except BaseException:  # noqa: BLE001 - reported to the parent by every task
@@ -258,7 +275,7 @@ class WorkerPool:
         if self._pool is None:
             self._pool = concurrent.futures.ProcessPoolExecutor(
                 max_workers=self.workers, mp_context=multiprocessing.get_context(_START_METHOD),
-                initializer=_init_child, initargs=(self.factory, self.init_args))
+                initializer=_init_child, initargs=(self.factory, self.init_args, os.getpid()))
         return self._pool
 
     def _map_processes(self, items: list[Any], progress: ProgressFn | None) -> dict[int, tuple[bool, Any]]:

@@ -2,11 +2,12 @@
 from __future__ import annotations
 
 import os
+import sys
 
 import pytest
 from parallel_helpers import failing_factory, make_worker
 
-from sbot_drake.parallel import TaskError, WorkerPool, default_workers
+from sbot_drake.parallel import PARENT_CHECK_PERIOD, TaskError, WorkerPool, default_workers
 
 
 def tasks(n: int, fail: int | None = None) -> list[dict]:
@@ -140,3 +141,49 @@ def test_a_killed_process_is_replaced_and_its_tasks_rerun():
         assert result == reference and pool.restarts == 1
     with pytest.raises(ValueError, match="unknown backend"):
         WorkerPool(make_worker, backend="gpu")
+
+
+def test_workers_end_when_their_parent_is_killed():
+    # A parent killed with SIGKILL cannot stop its workers; they notice and exit on their own
+    # (a resumed evolution must not find the last run's workers still holding memory).
+    import signal
+    import subprocess
+    import time
+    from pathlib import Path
+
+    script = (
+        "import os, sys\n"
+        "from parallel_helpers import make_worker\n"
+        "from sbot_drake.parallel import WorkerPool\n"
+        "pool = WorkerPool(make_worker, workers=2)\n"
+        "pool.map([{'seed': 1}, {'seed': 2}])\n"
+        "print(' '.join(str(pid) for pid in pool._pool._processes), flush=True)\n"
+        "sys.stdin.read()\n"
+    )
+    here = Path(__file__).resolve().parent
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(here), os.environ.get("PYTHONPATH", "")])}
+    parent = subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                              text=True, env=env)
+    children = [int(pid) for pid in parent.stdout.readline().split()]
+    assert len(children) == 2
+    parent.send_signal(signal.SIGKILL)
+    parent.wait()
+    deadline = time.monotonic() + 10 * PARENT_CHECK_PERIOD
+    alive = children
+    while alive and time.monotonic() < deadline:
+        time.sleep(0.1)
+        alive = [pid for pid in alive if _running(pid)]
+    assert not alive, f"workers {alive} outlived their parent"
+
+
+def _running(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie (exited, not yet reaped by init) counts as ended
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().split(")")[-1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
