@@ -141,3 +141,31 @@ def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
     assert main(["postevaluate-ctrnn", str(tmp_path / "whole"), "--out", str(tmp_path / "post"), "--trials", "2",
                  "--no-replays"]) == 0
     assert json.loads((tmp_path / "post" / "results.json").read_text())["provenance"]["method"] == "cmaes"
+
+
+def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
+    small = ["--generations", "2", "--population", "4", "--trials", "1", "--cycles", "20", "--backend", "serial",
+             "--scenes", "2"]
+    assert main(["evolve-ctrnn", "--seed", "5", "--runs", "2", "--parents", "2", *small, "--out", str(tmp_path / "ga")]) == 0
+    assert main(["evolve-ctrnn", "--method", "cmaes", "--seed", "5", *small, "--out", str(tmp_path / "es" / "run5")]) == 0
+    assert main(["postevaluate-ctrnn", str(tmp_path / "ga" / "run5"), "--out", str(tmp_path / "post" / "run5"),
+                 "--trials", "2", "--no-replays"]) == 0
+    out = tmp_path / "report"
+    assert main(["report-ctrnn", str(tmp_path / "ga"), str(tmp_path / "es"), "--post", str(tmp_path / "post"),
+                 "--out", str(out)]) == 0
+    report = json.loads((out / "report.json").read_text())
+    runs = {(run["method"], run["seed"]): run for run in report["runs"]}
+    assert set(runs) == {("ga", 5), ("ga", 6), ("cmaes", 5)}
+    fitness = (tmp_path / "ga" / "run5" / "fitness.csv").read_text().splitlines()[1:]
+    assert runs["ga", 5]["best_ever"] == max(float(row.split(",")[1]) for row in fitness)
+    assert runs["ga", 5]["generations_done"] == 2 and runs["ga", 5]["post"]["profiles"]["fast"]["trials"] == 2
+    assert runs["ga", 5]["verdict"].startswith("provisional") and runs["ga", 6]["verdict"] == "not post-evaluated"
+    assert report["ga_vs_cmaes"][0]["generations"] == 2
+    text = (out / "report.md").read_text()
+    assert "| successful runs | 2 of 10 |" in text and "GA and CMA-ES" in text
+    assert (out / "fig12_runs.png").stat().st_size > 1000
+    capsys.readouterr()
+    (tmp_path / "ga" / "run6" / "run.json").write_text("{broken")
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2
+    assert "run6/run.json" in capsys.readouterr().err
+    assert main(["report-ctrnn", str(tmp_path / "nothing"), "--out", str(out)]) == 2

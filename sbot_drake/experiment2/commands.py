@@ -8,6 +8,8 @@
     sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N]
                                   [--profiles fast,planar,3d] [--no-replays] [--force]
 
+    sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
+
 Exit status: 0 done; 2 bad input (an option value, a run folder that exists without
 --resume, a corrupt or mismatched checkpoint): the message names it, nothing is written.
 One progress line per generation goes to stderr.
@@ -117,3 +119,30 @@ def add_postevaluate_command(commands) -> None:
     post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
     post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
     post.set_defaults(handler=_postevaluate)
+    add_report_command(commands)
+
+
+def _report(args) -> int:
+    from sbot_drake.experiment2.report import ReportError, write_report
+
+    try:
+        data = write_report(args.runs, args.out, post_dirs=args.post)
+    except ReportError as error:
+        raise OptionError(str(error)) from error
+    for run in data["runs"]:
+        print(f"{run['method']} run {run['seed']}: {run['generations_done']} generations, best {run['best_ever']:.4f} "
+              f"(generation {run['best_ever_generation']}); {run['verdict']}")
+    print(Path(args.out) / "report.md")
+    return 0
+
+
+def add_report_command(commands) -> None:
+    report = commands.add_parser(
+        "report-ctrnn", help="Experiment 2 across runs: paper vs ours, GA vs CMA-ES, every run's Fig. 12",
+        description="Reads run folders and post-evaluations (nothing is simulated); writes report.md, "
+                    "report.json and fig12_runs.png.")
+    report.add_argument("runs", nargs="+", metavar="RUNS_DIR", help="folders holding run{seed}/ folders")
+    report.add_argument("--post", action="append", default=[], metavar="DIR",
+                        help="a folder of post-evaluation folders (repeatable)")
+    report.add_argument("--out", required=True, metavar="DIR")
+    report.set_defaults(handler=_report)

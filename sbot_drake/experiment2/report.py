@@ -1,0 +1,288 @@
+"""Experiment 2's results across runs: the paper-vs-ours table, GA against CMA-ES, Fig. 12
+of a successful and an unsuccessful run.
+
+Everything is read from what `evolve-ctrnn` and `postevaluate-ctrnn` wrote, nothing is
+simulated here:
+
+- a run folder (`run{seed}/`, either method): `run.json` (method, settings), `fitness.csv`
+  (best, mean, worst per finished generation);
+- a post-evaluation folder: `results.json`, whose "genotype" names the run folder (or the
+  genotype file inside it) it evaluated, with the generation it came from.
+
+A run counts as successful when its post-evaluation in `fast` on at least
+`MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
+`postevaluate.SUCCESS_RATE` of them (README, "When a run counts as successful"); one
+evaluated on fewer trials is reported as provisional, and an unevaluated one as such.
+
+`sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
+`report.md` and `fig12_runs.png` (best fitness per generation of every run).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sbot_drake.evolution.checkpoint import atomic_write_text
+from sbot_drake.evolution.history import read_fitness_csv
+from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
+
+MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
+PAPER = {  # Sec. 5.2 and Fig. 12-15 of the paper
+    "runs": 10,
+    "generations": 1000,
+    "successful_runs": 2,
+    "best_fitness": None,  # plotted in Fig. 12, not given in the text
+    "phases": ("individual_phototaxis", "aggregation", "self_assembly", "collective_phototaxis"),
+    "disassembles": True,
+}
+PHASES = PAPER["phases"]
+
+
+class ReportError(ValueError):
+    """A run or post-evaluation folder that cannot be read: the message names it."""
+
+
+@dataclass
+class RunSummary:
+    """One evolution run: what its files say (fitness on its 5 evaluation trials)."""
+
+    folder: str
+    method: str
+    seed: int
+    generations_planned: int
+    generations_done: int
+    best_ever: float
+    best_ever_generation: int
+    last_best: float
+    last_mean: float
+    post: dict | None = None  # the post-evaluation of its best genotype, when there is one
+    verdict: str = "not post-evaluated"
+
+
+@dataclass
+class Report:
+    runs: list[RunSummary] = field(default_factory=list)
+    post_folders: list[str] = field(default_factory=list)
+
+    def by_method(self, method: str) -> list[RunSummary]:
+        return [run for run in self.runs if run.method == method]
+
+
+def _read_json(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise ReportError(f"{path}: cannot read it as JSON ({error})") from error
+
+
+def read_run(folder: Path) -> tuple[RunSummary, object]:
+    """A run folder's summary and its fitness history."""
+    run = _read_json(folder / "run.json")
+    try:
+        history = read_fitness_csv(folder / "fitness.csv")
+    except (OSError, ValueError, KeyError) as error:
+        raise ReportError(f"{folder / 'fitness.csv'}: cannot read it ({error})") from error
+    if not history.generation:
+        raise ReportError(f"{folder / 'fitness.csv'}: no finished generation")
+    best = np.asarray(history.best)
+    k = int(np.argmax(best))
+    settings = run.get("settings", {})
+    summary = RunSummary(
+        folder=str(folder), method=run.get("method", "ga"), seed=int(settings.get("seed", -1)),
+        generations_planned=int(settings.get("generations", 0)), generations_done=len(best),
+        best_ever=float(best[k]), best_ever_generation=int(history.generation[k]),
+        last_best=float(best[-1]), last_mean=float(history.mean[-1]),
+    )
+    return summary, history
+
+
+def _post_run_folder(results: dict, results_path: Path) -> Path:
+    """The run folder a post-evaluation's "genotype" names (a run folder or a file in it)."""
+    genotype = Path(results.get("genotype", ""))
+    if not genotype.is_absolute() and not genotype.exists():
+        genotype = results_path.parent / genotype
+    return (genotype if genotype.is_dir() else genotype.parent).resolve()
+
+
+def verdict(post: dict) -> str:
+    """'successful', 'unsuccessful', 'provisional: ...' from a post-evaluation's fast profile."""
+    fast = post["profiles"].get("fast")
+    if fast is None:
+        return "not post-evaluated in fast"
+    reached = fast["success_rate"] >= SUCCESS_RATE
+    word = "successful" if reached else "unsuccessful"
+    if fast["trials"] < MIN_SUCCESS_TRIALS:
+        return f"provisional: {word} on {fast['trials']} of {MIN_SUCCESS_TRIALS} trials"
+    return word
+
+
+def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
+    """Every run{seed}/ under the folders `run_parents`, each joined with the post-evaluation
+    (in any folder under `post_dirs`) of its best genotype. Returns the report and the
+    fitness histories by run folder."""
+    report, histories = Report(), {}
+    for parent in map(Path, run_parents):
+        if not parent.is_dir():
+            raise ReportError(f"{parent}: not a folder of runs")
+        folders = sorted((p for p in parent.glob("run*") if (p / "run.json").exists()),
+                         key=lambda p: (len(p.name), p.name))
+        if not folders:
+            raise ReportError(f"{parent}: no run folder (run{{seed}}/ with run.json) in it")
+        for folder in folders:
+            summary, history = read_run(folder)
+            report.runs.append(summary)
+            histories[str(folder)] = history
+    by_folder = {Path(run.folder).resolve(): run for run in report.runs}
+    for post_dir in map(Path, post_dirs):
+        for results_path in sorted(post_dir.glob("*/results.json")):
+            results = _read_json(results_path)
+            run = by_folder.get(_post_run_folder(results, results_path))
+            if run is None:
+                continue
+            report.post_folders.append(str(results_path.parent))
+            run.post = {
+                "folder": str(results_path.parent),
+                "generation": results.get("provenance", {}).get("generation"),
+                "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "success_rate",
+                                                                         "diverged", "phases")}
+                             for name, p in results["profiles"].items()},
+                "fig13_phases": results.get("fig13", {}).get("phases"),
+                "disassembles": results.get("fig15", {}).get("disassembles"),
+            }
+            run.verdict = verdict(run.post)
+    return report, histories
+
+
+def _methods_at_equal_generations(report: Report, histories: dict) -> list[dict]:
+    """Best fitness per method after the same number of generations (the smallest number
+    every run of both methods with that seed has finished)."""
+    rows = []
+    for ga in report.by_method("ga"):
+        for es in report.by_method("cmaes"):
+            if es.seed != ga.seed:
+                continue
+            g = min(ga.generations_done, es.generations_done)
+            rows.append({"seed": ga.seed, "generations": g,
+                         "ga_best": float(np.max(histories[ga.folder].best[:g])),
+                         "cmaes_best": float(np.max(histories[es.folder].best[:g]))})
+    return rows
+
+
+def _fmt(value, digits=3) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _percent(value) -> str:
+    return "-" if value is None else f"{value:.0%}"
+
+
+def render_markdown(report: Report, comparison: list[dict]) -> str:
+    lines = ["# Experiment 2 across runs", "",
+             "Written by `sbot-drake report-ctrnn` from the run folders' `fitness.csv` and the post-evaluations'",
+             "`results.json`; fitness F (Eq. 4) of the best genotype on its 5 evaluation trials unless marked",
+             "\"fresh\" (the post-evaluation's new trials).", ""]
+    lines += ["## Runs", "",
+              "| method | seed | generations | best F (generation) | last best F | last mean F | "
+              "post-evaluated (generation) | fresh F, fast | success, fast | verdict |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for run in report.runs:
+        fast = (run.post or {}).get("profiles", {}).get("fast", {})
+        lines.append(
+            f"| {run.method} | {run.seed} | {run.generations_done} / {run.generations_planned} | "
+            f"{run.best_ever:.3f} ({run.best_ever_generation}) | {run.last_best:.3f} | {run.last_mean:.4f} | "
+            f"{'yes (' + str(run.post['generation']) + ')' if run.post else 'no'} | "
+            f"{_fmt(fast.get('mean_fitness'))} | {_percent(fast.get('success_rate'))} | {run.verdict} |")
+    lines += [""]
+    for method in ("ga", "cmaes"):
+        runs = report.by_method(method)
+        if not runs:
+            continue
+        successful = sum(run.verdict == "successful" for run in runs)
+        decided = sum(run.verdict in ("successful", "unsuccessful") for run in runs)
+        lines.append(f"- {method}: {len(runs)} run(s), {sum(r.generations_done for r in runs)} generations in all; "
+                     f"successful {successful} of {decided} decided (>= {MIN_SUCCESS_TRIALS} fresh trials), "
+                     f"{len(runs) - decided} not decided.")
+    lines += [""]
+    best = _best_post_evaluated(report)
+    lines += ["## Paper vs ours", "",
+              "| | paper (Sec. 5.2, Fig. 12-15) | ours |", "|---|---|---|"]
+    ga = report.by_method("ga")
+    lines.append(f"| runs x generations | {PAPER['runs']} x {PAPER['generations']} | "
+                 + (", ".join(f"run {r.seed}: {r.generations_done}" for r in ga) or "none") + " (GA) |")
+    decided = [r for r in ga if r.verdict in ("successful", "unsuccessful")]
+    lines.append(f"| successful runs | {PAPER['successful_runs']} of {PAPER['runs']} | "
+                 f"{sum(r.verdict == 'successful' for r in decided)} of {len(decided)} decided; "
+                 + "; ".join(f"run {r.seed}: {r.verdict}" for r in ga) + " |")
+    lines.append("| best fitness | plotted in Fig. 12, not given in the text | "
+                 + (", ".join(f"run {r.seed}: {r.best_ever:.3f} (5 trials, generation {r.best_ever_generation})"
+                              for r in ga) or "-")
+                 + (f"; fresh, fast: {best.post['profiles']['fast']['mean_fitness']:.3f} "
+                    f"({best.post['profiles']['fast']['trials']} trials)" if best else "") + " |")
+    for phase in PHASES:
+        ours = "-"
+        if best:
+            share = best.post["profiles"].get("fast", {}).get("phases", {}).get(phase)
+            in_fig13 = (best.post.get("fig13_phases") or {}).get(phase)
+            ours = f"{_percent(share)} of fresh trials; Fig. 13: {'yes' if in_fig13 else 'no'}"
+        lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
+    lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | "
+                 f"{'-' if not best else ('yes' if best.post.get('disassembles') else 'no')} (Fig. 15) |")
+    if best:
+        lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
+                      f"{best.post['generation']}, `{best.post['folder']}`."]
+    if any(run.post and len(run.post["profiles"]) > 1 for run in report.runs):
+        lines += ["", "## Transfer (evolved in fast; fresh trials per profile)", "",
+                  "| run | generation | profile | trials | mean F | success | diverged |", "|---|---|---|---|---|---|---|"]
+        for run in report.runs:
+            for name, p in (run.post or {}).get("profiles", {}).items():
+                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {p['trials']} | "
+                             f"{p['mean_fitness']:.3f} | {_percent(p['success_rate'])} | {p['diverged']} |")
+    if comparison:
+        lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
+                  "| seed | generations | GA best F | CMA-ES best F |", "|---|---|---|---|"]
+        lines += [f"| {row['seed']} | {row['generations']} | {row['ga_best']:.3f} | {row['cmaes_best']:.3f} |"
+                  for row in comparison]
+    return "\n".join(lines) + "\n"
+
+
+def _best_post_evaluated(report: Report) -> RunSummary | None:
+    evaluated = [run for run in report.runs if run.post and "fast" in run.post["profiles"]]
+    return max(evaluated, key=lambda run: run.post["profiles"]["fast"]["mean_fitness"], default=None)
+
+
+def plot_runs(report: Report, histories: dict, path: Path) -> Path:
+    """Best fitness per generation of every run (solid: GA, dashed: CMA-ES)."""
+    from sbot_drake.experiment2.figures import _figure
+
+    figure = _figure()
+    axes = figure.add_subplot()
+    for run in report.runs:
+        history = histories[run.folder]
+        axes.plot(history.generation, history.best, linestyle="-" if run.method == "ga" else "--",
+                  label=f"{run.method} run {run.seed}")
+    axes.set_xlabel("generation")
+    axes.set_ylabel("best fitness F (5 trials)")
+    axes.set_title("Experiment 2: best fitness per generation, every run")
+    axes.grid(True, alpha=0.3)
+    axes.legend(loc="best", fontsize="small")
+    figure.tight_layout()
+    figure.savefig(path, format="png")
+    return path
+
+
+def write_report(run_parents, out_dir, post_dirs=()) -> dict:
+    """report.json, report.md and fig12_runs.png in `out_dir` (see the module docstring)."""
+    report, histories = build_report(run_parents, post_dirs)
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    comparison = _methods_at_equal_generations(report, histories)
+    data = {"paper": {**PAPER, "phases": list(PHASES)}, "success_rate": SUCCESS_RATE,
+            "min_success_trials": MIN_SUCCESS_TRIALS, "runs": [asdict(run) for run in report.runs],
+            "ga_vs_cmaes": comparison}
+    atomic_write_text(out / "report.json", json.dumps(data, indent=1) + "\n")
+    atomic_write_text(out / "report.md", render_markdown(report, comparison))
+    plot_runs(report, histories, out / "fig12_runs.png")
+    return data
