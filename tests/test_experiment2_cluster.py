@@ -89,6 +89,16 @@ def test_postevaluate_command(tmp_path, capsys):
     assert main(["postevaluate-ctrnn", str(genotype), "--out", str(tmp_path / "z"), "--profiles", "2d"]) == 2
 
 
+def test_cluster_post_evaluation_is_the_same_with_two_workers():
+    from sbot_drake.experiment2.postevaluate import fresh_trials
+
+    network, seeds = driving_network(), [11, 12, 13]
+    one = fresh_trials(network, seeds, "planar", workers=1, log=lambda *_: None)
+    two = fresh_trials(network, seeds, "planar", workers=2, log=lambda *_: None)
+    assert [o.fitness for o in one] == [o.fitness for o in two] and one[0].fitness > 0
+    np.testing.assert_array_equal(one[2].trace["x"], two[2].trace["x"])
+
+
 def test_ctrnn_cluster_diagram_is_committed():
     """The export itself is compared in test_diagram_export; here: what it must show."""
     from pathlib import Path

@@ -6,7 +6,7 @@
                             --trials 5 --cycles 600]
 
     sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N]
-                                  [--profiles fast,planar,3d] [--no-replays] [--force]
+                                  [--profiles fast,planar,3d] [--workers K] [--no-replays] [--force]
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
 
@@ -87,6 +87,7 @@ def _postevaluate(args) -> int:
 
     check_seed(args.seed, "--seed")
     _positive("--trials", args.trials)
+    _positive("--workers", args.workers)
     profiles = [p for p in args.profiles.split(",") if p]
     unknown = [p for p in profiles if p not in PROFILES]
     if unknown or not profiles:
@@ -98,7 +99,7 @@ def _postevaluate(args) -> int:
         raise OptionError(f"--out: {out / 'results.json'} exists; choose another folder or pass --force")
     results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
                            replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
-                           command=_command_line())
+                           command=_command_line(), workers=args.workers)
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
@@ -116,6 +117,8 @@ def add_postevaluate_command(commands) -> None:
     post.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the fresh trials (default 0)")
     post.add_argument("--profiles", default="fast", metavar="LIST",
                       help="comma-separated profiles for the fresh trials: fast (default), planar, 3d (transfer)")
+    post.add_argument("--workers", type=int, default=1, metavar="K",
+                      help="processes for the planar and 3d trials (default 1; results do not depend on it)")
     post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
     post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
     post.set_defaults(handler=_postevaluate)

@@ -49,22 +49,37 @@ def success(outcome) -> bool:
     return outcome.status == "ok" and outcome.c == len(outcome.x_f) and bool(np.all(outcome.x_f > outcome.x_gamma))
 
 
-def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print):
-    """Outcomes (with traces) of fresh trials in `profile`."""
+class ClusterTrials:
+    """A worker (parallel.WorkerPool) running fresh trials on the per-s-bot cluster of
+    `profile`: task (parameters, seed) -> TrialOutcome with its trace."""
+
+    def __init__(self, profile: str):
+        from sbot_drake.experiment2.cluster import ClusterCorridor
+
+        self.cluster = ClusterCorridor(profile)
+
+    def __call__(self, task):
+        parameters, seed = task
+        return self.cluster.run(parameters, seed)
+
+
+def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, workers: int = 1):
+    """Outcomes (with traces) of fresh trials in `profile`: `fast` in the batched engine (one
+    process), `planar` and `3d` on the cluster, over `workers` processes (the outcomes do not
+    depend on their number: each trial carries its seed)."""
     if profile == corridor.PROFILE:
         from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 
         engine = BatchedCorridor(min(scenes, len(seeds)))
         return engine.run([TrialTask(parameters, s, record=True) for s in seeds])
-    from sbot_drake.experiment2.cluster import ClusterCorridor
+    from sbot_drake.parallel import WorkerPool
 
-    cluster = ClusterCorridor(profile)
-    outcomes = []
-    for k, s in enumerate(seeds):
-        outcomes.append(cluster.run(parameters, s))
-        if (k + 1) % 10 == 0:
-            log(f"{profile}: {k + 1}/{len(seeds)} trials")
-    return outcomes
+    def progress(done, total):
+        if done % 10 == 0 or done == total:
+            log(f"{profile}: {done}/{total} trials")
+
+    with WorkerPool(ClusterTrials, workers, init_args=(profile,)) as pool:
+        return pool.map([(np.asarray(parameters, dtype=float), int(s)) for s in seeds], progress=progress)
 
 
 def summarise(outcomes) -> dict:
@@ -134,7 +149,7 @@ def _disassembles(outcome, zones) -> bool:
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
-                 log=print, command: str = "") -> dict:
+                 log=print, command: str = "", workers: int = 1) -> dict:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     parameters, provenance = load_network(genotype)
@@ -143,7 +158,7 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command, "profiles": {}}
     for profile in profiles:
         log(f"(a) {trials} fresh trials in {profile}")
-        outcomes = fresh_trials(parameters, seeds, profile, log=log)
+        outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers)
         results["profiles"][profile] = summarise(outcomes)
         _write_trials(outcomes, out / f"trials_{profile}.csv")
     from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
