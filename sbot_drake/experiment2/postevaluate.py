@@ -84,9 +84,12 @@ def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, w
 
 def summarise(outcomes) -> dict:
     found = [phases(o.trace) for o in outcomes]
+    fitness = np.array([o.fitness for o in outcomes])
     return {
         "trials": len(outcomes),
-        "mean_fitness": float(np.mean([o.fitness for o in outcomes])),
+        "mean_fitness": float(np.mean(fitness)),
+        # standard error of the mean (sample standard deviation / sqrt(n)); 0 for one trial
+        "fitness_se": float(np.std(fitness, ddof=1) / np.sqrt(len(fitness))) if len(fitness) > 1 else 0.0,
         "success_rate": float(np.mean([success(o) for o in outcomes])),
         "diverged": sum(o.status != "ok" for o in outcomes),
         "phases": {name: float(np.mean([f[name] for f in found])) for name in PHASES},

@@ -146,8 +146,8 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
             run.post = {
                 "folder": str(results_path.parent),
                 "generation": results.get("provenance", {}).get("generation"),
-                "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "success_rate",
-                                                                         "diverged", "phases")}
+                "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
+                                                                         "success_rate", "diverged", "phases")}
                              for name, p in results["profiles"].items()},
                 "fig13_phases": results.get("fig13", {}).get("phases"),
                 "disassembles": results.get("fig15", {}).get("disassembles"),
@@ -233,13 +233,17 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     if best:
         lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
                       f"{best.post['generation']}, `{best.post['folder']}`."]
-    if any(run.post and len(run.post["profiles"]) > 1 for run in report.runs):
-        lines += ["", "## Transfer (evolved in fast; fresh trials per profile)", "",
-                  "| run | generation | profile | trials | mean F | success | diverged |", "|---|---|---|---|---|---|---|"]
+    if any(run.post for run in report.runs):
+        lines += ["", "## Post-evaluations and transfer (evolved in fast; fresh trials per profile)", "",
+                  "| run | generation | profile | trials | mean F (standard error) | success | diverged | "
+                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + " |",
+                  "|---|---|---|---|---|---|---|" + "---|" * len(PHASES)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
+                se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
                 lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {p['trials']} | "
-                             f"{p['mean_fitness']:.3f} | {_percent(p['success_rate'])} | {p['diverged']} |")
+                             f"{p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
+                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
     if comparison:
         lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
                   "| seed | generations | GA best F | CMA-ES best F |", "|---|---|---|---|"]
