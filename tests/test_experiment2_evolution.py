@@ -169,3 +169,5 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2
     assert "run6/run.json" in capsys.readouterr().err
     assert main(["report-ctrnn", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    assert main(["report-ctrnn", str(tmp_path / "es"), "--post", str(tmp_path / "nothing"), "--out", str(out)]) == 2
+    assert "nothing: not a folder of post-evaluations" in capsys.readouterr().err

@@ -137,6 +137,8 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
             histories[str(folder)] = history
     by_folder = {Path(run.folder).resolve(): run for run in report.runs}
     for post_dir in map(Path, post_dirs):
+        if not post_dir.is_dir():
+            raise ReportError(f"{post_dir}: not a folder of post-evaluations")
         for results_path in sorted(post_dir.glob("*/results.json")):
             results = _read_json(results_path)
             run = by_folder.get(_post_run_folder(results, results_path))
