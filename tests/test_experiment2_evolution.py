@@ -171,3 +171,17 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert main(["report-ctrnn", str(tmp_path / "nothing"), "--out", str(out)]) == 2
     assert main(["report-ctrnn", str(tmp_path / "es"), "--post", str(tmp_path / "nothing"), "--out", str(out)]) == 2
     assert "nothing: not a folder of post-evaluations" in capsys.readouterr().err
+
+
+def test_fig12_examples_take_decided_runs_only():
+    from sbot_drake.experiment2.report import Report, RunSummary, fig12_examples
+
+    def run(seed, verdict, best, generations, method="ga"):
+        return RunSummary(f"r{seed}", method, seed, 1000, generations, best, 0, best, 0.0, verdict=verdict)
+
+    report = Report([run(1, "successful", 0.5, 900), run(2, "successful", 0.7, 100), run(3, "unsuccessful", 0.9, 50),
+                     run(4, "unsuccessful", 0.1, 800), run(5, "provisional: successful on 20 of 100 trials", 0.99, 999),
+                     run(6, "successful", 0.95, 1000, method="cmaes")])
+    examples = fig12_examples(report)
+    assert examples["successful"].seed == 2 and examples["unsuccessful"].seed == 4
+    assert fig12_examples(Report([run(5, "not post-evaluated", 0.3, 10)])) == {}

@@ -15,7 +15,9 @@ A run counts as successful when its post-evaluation in `fast` on at least
 evaluated on fewer trials is reported as provisional, and an unevaluated one as such.
 
 `sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
-`report.md` and `fig12_runs.png` (best fitness per generation of every run).
+`report.md`, `fig12_runs.png` (best fitness per generation of every run) and Fig. 12 of a
+successful and of an unsuccessful run (`fig12_successful.png`, `fig12_unsuccessful.png`)
+when runs with those verdicts exist.
 """
 from __future__ import annotations
 
@@ -27,6 +29,7 @@ import numpy as np
 
 from sbot_drake.evolution.checkpoint import atomic_write_text
 from sbot_drake.evolution.history import read_fitness_csv
+from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
@@ -182,6 +185,7 @@ def _percent(value) -> str:
 
 
 def render_markdown(report: Report, comparison: list[dict]) -> str:
+    """report.md: the runs, paper vs ours, post-evaluations and transfer, GA vs CMA-ES."""
     lines = ["# Experiment 2 across runs", "",
              "Written by `sbot-drake report-ctrnn` from the run folders' `fitness.csv` and the post-evaluations'",
              "`results.json`; fitness F (Eq. 4) of the best genotype on its 5 evaluation trials unless marked",
@@ -232,6 +236,10 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
     lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | "
                  f"{'-' if not best else ('yes' if best.post.get('disassembles') else 'no')} (Fig. 15) |")
+    examples = fig12_examples(report)
+    lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed})"
+                                          for kind, run in examples.items()) or "no run has a decided verdict yet")
+              + "; every run's best fitness: `fig12_runs.png`."]
     if best:
         lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
                       f"{best.post['generation']}, `{best.post['folder']}`."]
@@ -291,4 +299,18 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     atomic_write_text(out / "report.json", json.dumps(data, indent=1) + "\n")
     atomic_write_text(out / "report.md", render_markdown(report, comparison))
     plot_runs(report, histories, out / "fig12_runs.png")
+    for kind, run in fig12_examples(report).items():
+        plot_fig12(histories[run.folder], out / f"fig12_{kind}.png",
+                   title=f"Fig. 12, {kind} run: {run.method} run {run.seed}, generations 0-{run.generations_done - 1}")
     return data
+
+
+def fig12_examples(report: Report) -> dict:
+    """The runs that Fig. 12 shows: the successful run with the best fitness and the
+    unsuccessful run that ran longest (only runs with a decided verdict; GA runs first)."""
+    examples = {}
+    for kind, key in (("successful", lambda r: r.best_ever), ("unsuccessful", lambda r: r.generations_done)):
+        runs = sorted((r for r in report.runs if r.verdict == kind), key=lambda r: (r.method != "ga", -key(r)))
+        if runs:
+            examples[kind] = runs[0]
+    return examples
