@@ -75,7 +75,7 @@ def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, w
     from sbot_drake.parallel import WorkerPool
 
     def progress(done, total):
-        if done % 10 == 0 or done == total:
+        if done and (done % 10 == 0 or done == total):
             log(f"{profile}: {done}/{total} trials")
 
     with WorkerPool(ClusterTrials, workers, init_args=(profile,)) as pool:
