@@ -173,34 +173,36 @@ class BatchedCorridor:
         return _Slot(s, task, setup)
 
     def _apply(self, cycle, active: list) -> None:
-        """Welds and turret modes of the active scenes as the fleet requests them."""
+        """Welds and turret modes of the active scenes as the fleet requests them (robots in
+        scene-major order, each robot's release before its new connection)."""
         n = self.n
+        rows = np.zeros(self.K * n, dtype=bool)
         for slot in active:
-            s = slot.index
-            rows = slice(s * n, (s + 1) * n)
-            requested = cycle.grips_next[rows]
-            changed = np.flatnonzero(requested != self._applied[rows])
-            for i in changed:
-                r = s * n + i
-                if self._applied[r] != NO_TARGET:
-                    self.welds[s].release(self.context, int(i), int(self._applied[r]) - s * n)
-                if requested[i] != NO_TARGET:
-                    self.welds[s].connect(self.context, int(i), int(requested[i]) - s * n)
-                self._applied[r] = requested[i]
-            flips = np.flatnonzero(cycle.free[rows] != self._free[rows])
-            if len(flips):
-                plant_context = self.worlds[s].plant.GetMyMutableContextFromRoot(self.context)
-                for i in flips:
-                    joint = self.worlds[s].robots[i].turret_release
-                    joint.Unlock(plant_context) if cycle.free[s * n + i] else joint.Lock(plant_context)
-                self._free[rows] = cycle.free[rows]
+            rows[slot.index * n:(slot.index + 1) * n] = True
+        requested = cycle.grips_next
+        for r in np.flatnonzero(rows & (requested != self._applied)).tolist():
+            s, i = divmod(r, n)
+            if self._applied[r] != NO_TARGET:
+                self.welds[s].release(self.context, i, int(self._applied[r]) - s * n)
+            if requested[r] != NO_TARGET:
+                self.welds[s].connect(self.context, i, int(requested[r]) - s * n)
+            self._applied[r] = requested[r]
+        for r in np.flatnonzero(rows & (cycle.free != self._free)).tolist():
+            s, i = divmod(r, n)
+            plant_context = self.worlds[s].plant.GetMyMutableContextFromRoot(self.context)
+            joint = self.worlds[s].robots[i].turret_release
+            joint.Unlock(plant_context) if cycle.free[r] else joint.Lock(plant_context)
+            self._free[r] = cycle.free[r]
 
-    def _unsound_robots(self, cycle) -> np.ndarray:
-        """(R,) why each robot's state is unsound ('' if sound): not finite, or too fast."""
+    def _unsound_robots(self, cycle) -> np.ndarray | None:
+        """(R,) why each robot's state is unsound ('' if sound): not finite, or too fast;
+        None when every robot is sound (the usual case, checked without building strings)."""
         finite = np.isfinite(cycle.pose).all(axis=1) & np.isfinite(cycle.velocity_xy).all(axis=1)
         speed = np.hypot(cycle.velocity_xy[:, 0], cycle.velocity_xy[:, 1])
-        reasons = np.full(len(speed), "", dtype=object)
         fast = finite & (speed > params.MAX_SPEED)
+        if finite.all() and not fast.any():
+            return None
+        reasons = np.full(len(speed), "", dtype=object)
         for r in np.flatnonzero(fast):
             reasons[r] = f"sbot{r % self.n} moves at {speed[r]:.2f} m/s > {params.MAX_SPEED} m/s"
         reasons[~finite] = "state is not finite"
@@ -208,7 +210,7 @@ class BatchedCorridor:
 
     def _divergence(self, slot: _Slot, unsound, step: int, final: bool) -> str:
         n, s = self.n, slot.index
-        bad = [reason for reason in unsound[s * n:(s + 1) * n] if reason]
+        bad = [] if unsound is None else [reason for reason in unsound[s * n:(s + 1) * n] if reason]
         if bad:
             return f"{bad[0]} at cycle {step}"
         if final or step % PENETRATION_CHECK_CYCLES == 0:
