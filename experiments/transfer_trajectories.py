@@ -6,12 +6,14 @@ README's note on why run 1's best genotype fails in 3d).
 Runs one trial of the network (default: experiments/ctrnn/run1's best genotype; seed:
 the first fresh trial of its post-evaluation) in the batched engine (fast) and on the
 cluster in planar and 3d, and prints each s-bot's x and y (m) every 25 cycles and its
-final strength.
+final strength. Then, as a control, one scripted s-bot driving at full speed into a wall
+at 45 and 80 degrees in each profile: its speed along the wall (m/s) from 3 to 6 s.
 """
 import argparse
 
 import numpy as np
 
+from sbot_drake import params
 from sbot_drake.experiment2.cluster import ClusterCorridor
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 from sbot_drake.experiment2.genotype import load_network
@@ -37,6 +39,37 @@ def main() -> None:
         print("cycle  " + "  ".join(f"sbot{i} x, y (m)" for i in range(x.shape[1])))
         for k in every[every < len(x)]:
             print(f"{k:5d}  " + "  ".join(f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   " for i in range(x.shape[1])))
+
+
+    print("\ncontrol: one scripted s-bot at full speed into a wall (y = 0.3 m) from y = 0")
+    for profile in ("fast", "planar", "3d"):
+        for yaw in (45, 80):
+            speed, heading = wall_slide(profile, yaw)
+            print(f"{profile:6s} {yaw} deg: along the wall {speed:.4f} m/s (full speed x cos: "
+                  f"{V_MAX * np.cos(np.radians(yaw)):.4f}); heading after 6 s {heading:.1f} deg")
+
+
+V_MAX = params.MAX_LINEAR_SPEED  # m/s, the s-bot's full speed
+
+
+def wall_slide(profile: str, yaw_deg: float) -> tuple[float, float]:
+    """(speed along the wall from 3 to 6 s (m/s), final heading (deg)) of one s-bot driving
+    at full speed from the origin towards a wall at y = 0.3 m, heading yaw_deg."""
+    from sbot_drake.scenario import parse_scenario
+    from sbot_drake.trial import TrialRunner
+
+    text = f"""
+profile: {profile}
+duration: 6
+noise: false
+walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
+robots:
+  - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
+"""
+    record = TrialRunner(parse_scenario(text, "<wall slide>")).run()
+    pose, times = record.poses[:, 0, :3], record.times
+    k = int(np.searchsorted(times, 3.0))
+    return float((pose[-1, 0] - pose[k, 0]) / (times[-1] - times[k])), float(np.degrees(pose[-1, 2]))
 
 
 if __name__ == "__main__":
