@@ -44,17 +44,19 @@ def main() -> None:
     print("\ncontrol: one scripted s-bot at full speed into a wall (y = 0.3 m) from y = 0")
     for profile in ("fast", "planar", "3d"):
         for yaw in (45, 80):
-            speed, heading = wall_slide(profile, yaw)
+            speed, heading, traction = wall_slide(profile, yaw)
             print(f"{profile:6s} {yaw} deg: along the wall {speed:.4f} m/s (full speed x cos: "
-                  f"{V_MAX * np.cos(np.radians(yaw)):.4f}); heading after 6 s {heading:.1f} deg")
+                  f"{V_MAX * np.cos(np.radians(yaw)):.4f}); heading after 6 s {heading:.1f} deg; "
+                  f"N1-N4 (front, right, back, left) over the last second {np.round(traction, 3).tolist()}")
 
 
 V_MAX = params.MAX_LINEAR_SPEED  # m/s, the s-bot's full speed
 
 
-def wall_slide(profile: str, yaw_deg: float) -> tuple[float, float]:
-    """(speed along the wall from 3 to 6 s (m/s), final heading (deg)) of one s-bot driving
-    at full speed from the origin towards a wall at y = 0.3 m, heading yaw_deg."""
+def wall_slide(profile: str, yaw_deg: float) -> tuple[float, float, np.ndarray]:
+    """(speed along the wall from 3 to 6 s (m/s), final heading (deg), mean noise-free
+    traction inputs N1-N4 over the last second) of one s-bot driving at full speed from the
+    origin towards a wall at y = 0.3 m, heading yaw_deg."""
     from sbot_drake.scenario import parse_scenario
     from sbot_drake.trial import TrialRunner
 
@@ -66,10 +68,11 @@ walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
 robots:
   - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
 """
-    record = TrialRunner(parse_scenario(text, "<wall slide>")).run()
+    record = TrialRunner(parse_scenario(text, "<wall slide>"), record=("traction4",)).run()
     pose, times = record.poses[:, 0, :3], record.times
     k = int(np.searchsorted(times, 3.0))
-    return float((pose[-1, 0] - pose[k, 0]) / (times[-1] - times[k])), float(np.degrees(pose[-1, 2]))
+    traction = np.asarray(record.signals["traction4"])[times >= times[-1] - 1.0, 0].mean(axis=0)
+    return float((pose[-1, 0] - pose[k, 0]) / (times[-1] - times[k])), float(np.degrees(pose[-1, 2])), traction
 
 
 if __name__ == "__main__":
