@@ -55,6 +55,18 @@ def neutral_genotype() -> np.ndarray:
 
 
 @kernel
+def chassis_traction(joint_force, pose, out):
+    """out (R, 2): the traction force on each chassis (N, chassis frame), from the turret
+    joint's reaction force on turret_base (joint_force (R, 3), N, joint frame) turned by the
+    motor angle pose[:, 3] (rad) and negated (the chassis is pulled the other way)."""
+    for r in range(joint_force.shape[0]):
+        c, s = math.cos(pose[r, 3]), math.sin(pose[r, 3])
+        fx, fy = joint_force[r, 0], joint_force[r, 1]
+        out[r, 0] = -(c * fx - s * fy)
+        out[r, 1] = -(s * fx + c * fy)
+
+
+@kernel
 def fleet_kernel(pose, force, y, e, grips, speaker, steps, genotypes, seeds, noise_on, zones, light_xy, light_intensity,
                  n, dt, noise, inputs, y_next, rates, e_next, grips_next, speaker_next, wheels, free, desired, gamma):
     """One cycle for R = S n robots (module docstring). In: pose (R, 5) [x, y, chassis yaw,
@@ -231,14 +243,13 @@ class CtrnnFleet(LeafSystem):
         states = np.array([port.Eval(context) for port in self._states])  # (S, nx)
         pose = states[:, self._pose_index].reshape(R, 5)
         velocity = states[:, self._velocity_index].reshape(R, 2)
-        force = np.empty((R, 2))
+        joint_force = np.empty((R, 3))
         for s, port in enumerate(self._forces):
             forces = port.Eval(context)
             for i, joint in enumerate(self._turret_joints):
-                f = forces[joint].translational()  # on turret_base from the chassis, joint frame
-                angle = pose[s * n + i, 3]  # motor angle: joint frame -> chassis frame
-                c, si = math.cos(angle), math.sin(angle)
-                force[s * n + i] = (-(c * f[0] - si * f[1]), -(si * f[0] + c * f[1]))
+                joint_force[s * n + i] = forces[joint].translational()  # on turret_base from the chassis, joint frame
+        force = np.empty((R, 2))
+        chassis_traction(joint_force, pose, force)
         state = self.read_state(context)
         trials = context.get_numeric_parameter(self.trials).value().reshape(S, 2)
         genotypes = context.get_numeric_parameter(self.genotypes).value().reshape(S, NUM_PARAMETERS)
