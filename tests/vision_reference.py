@@ -9,7 +9,12 @@ import numpy as np
 from sbot_drake.params import CAMERA_OCCLUSION_RAYS, CAMERA_RANGE, NOISE_FRACTION, PROXIMITY_COUNT, PROXIMITY_RANGE, SBOT_RADIUS
 from sbot_drake.scene import Colour, Scene
 from sbot_drake.sensors.camera import Detection
-from sbot_drake.sensors.scene_sensor import add_noise, robot_indices
+from sbot_drake.sensors.scene_sensor import robot_indices
+
+
+def add_noise(reading, draws, saturation=1.0):
+    clean = np.asarray(reading, dtype=float).clip(0.0, saturation)
+    return (clean + NOISE_FRACTION * saturation * draws).clip(0.0, saturation)
 
 
 def wrap_angle(angle):

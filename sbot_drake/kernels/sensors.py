@@ -5,7 +5,7 @@ robots of the same scene see or hear each other. Every kernel takes the noise dr
 channel, `noise` (R, k) uniform in [-1, 1] (zeros when noise is off; `scene.draw_noise`
 gives them, keyed by (trial seed, control step)), and adds NOISE_FRACTION of the sensor's
 saturation times the draw, clipping to the sensor's range before and after
-(`sensors.scene_sensor.add_noise`). The formulas are those documented in sensors/light.py,
+(`noisy`). The formulas are those documented in sensors/light.py,
 sensors/sound.py, sensors/temperature.py and sensors/traction.py, whose systems call these
 kernels with one robot.
 
@@ -34,7 +34,10 @@ _TRACTION_SATURATION = params.TRACTION_SATURATION
 
 @kernel
 def noisy(value, draw, saturation):
-    """clip(clip(value, 0, s) + NOISE_FRACTION s draw, 0, s): the paper's 5% uniform noise."""
+    """clip(clip(value, 0, s) + NOISE_FRACTION s draw, 0, s): the paper's noise, "uniformly
+    distributed within the 5% of the sensors saturation value" (Sec. 5.1.1), for one
+    reading with saturation s and one uniform draw in [-1, 1]. The reading is clipped to
+    the sensor's range first and after, so noise never leaves the range."""
     clean = min(max(value, 0.0), saturation)
     return min(max(clean + _NOISE * saturation * draw, 0.0), saturation)
 

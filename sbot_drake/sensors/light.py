@@ -7,7 +7,7 @@ with d (m) the distance from the robot's centre to the light, floored at SBOT_RA
 cosine law gives each sensor a half-plane of view [choice], and the intensity
 falls quadratically with distance [paper Sec. 5.1.1]. The sum is clipped to
 [0, LIGHT_SATURATION], noise within NOISE_FRACTION of the saturation is added and the
-result clipped again (`scene_sensor.add_noise`). The arithmetic is the compiled kernel's
+result clipped again (`kernels/sensors.noisy`). The arithmetic is the compiled kernel's
 (kernels/sensors.py), the same the batched engine of Experiment 2 calls. Lights are not occluded (the bulbs of Exp. 2 are
 "perceived from anywhere within the corridor").
 

@@ -9,7 +9,7 @@ that hits the other s-bots' and the prey's circles and the walls.
 Response curve [choice]: reading = (1 - d / PROXIMITY_RANGE)^2 in [0, 1] for the nearest hit
 at distance d (m) from the sensor, 0 when nothing is within range: 1 on contact, falling
 quadratically, like the reflected IR intensity an s-bot measures. Noise: + NOISE_FRACTION
-times the saturation (1) times a uniform draw, clipped to [0, 1] (`scene_sensor.add_noise`).
+times the saturation (1) times a uniform draw, clipped to [0, 1] (`kernels/sensors.noisy`).
 
 All robots' readings are computed together, once per scene, by the compiled kernel
 (kernels/vision.proximity; `proximity_all`).

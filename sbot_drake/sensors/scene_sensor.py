@@ -1,4 +1,4 @@
-"""What every scene sensor shares: the "scene" input port, vector outputs, sensor noise.
+"""What every scene sensor shares: the "scene" input port and vector outputs.
 
 A sensor is a pure function `reading(scene, robot_index) -> np.ndarray`; `SceneSensor`
 turns such functions into output ports of a pydrake LeafSystem, so each wrapper is a few
@@ -14,7 +14,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, LeafSystem
 
-from sbot_drake.params import NOISE_FRACTION, SBOT_RADIUS
+from sbot_drake.params import SBOT_RADIUS
 from sbot_drake.scene import Colour, Scene
 
 Reading = Callable[[Scene, int], np.ndarray]
@@ -54,18 +54,6 @@ def make_scene(
 def empty_scene() -> Scene:
     """A valid scene with no robots, no prey, no walls: the scene port's default value."""
     return make_scene(np.zeros((0, 2)))
-
-
-def add_noise(reading: np.ndarray, draws: np.ndarray, saturation: float = 1.0) -> np.ndarray:
-    """`reading` plus uniform noise within NOISE_FRACTION of `saturation`, in [0, saturation].
-
-    `draws` are the robot's uniform draws in [-1, 1] for this sensor (`Scene.noise_for`);
-    the paper adds noise "uniformly distributed within the 5% of the sensors saturation
-    value" (Sec. 5.1.1). Readings are first clipped to the sensor's range, then noised, then
-    clipped again, so noise never leaves the range.
-    """
-    clean = np.asarray(reading, dtype=float).clip(0.0, saturation)
-    return (clean + NOISE_FRACTION * saturation * draws).clip(0.0, saturation)
 
 
 def robot_indices(scene: Scene, robots) -> np.ndarray:

@@ -7,7 +7,7 @@ Reading of microphone m, in [0, 1]:
 with d (m) the centre-to-centre distance [choice]: the tone's loudness falls linearly to 0 at
 SOUND_RANGE and a cardioid pattern makes each microphone directional. The sum is clipped to
 [0, 1], noise within NOISE_FRACTION of the saturation (1) is added and the result clipped
-again (`scene_sensor.add_noise`). A robot does not hear its own loudspeaker. The arithmetic is the
+again (`kernels/sensors.noisy`). A robot does not hear its own loudspeaker. The arithmetic is the
 compiled kernel's (kernels/sensors.py), the same the batched engine of Experiment 2 calls.
 """
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The temperature at the robot's centre is that of the last `scene.zones` entry containing it,
 or `scene.default_temperature` outside every zone. Noise [choice]: the paper adds noise to
 every sensor; here the binary value gets the same additive uniform noise as the others,
-reading = clip(T + NOISE_FRACTION * u, 0, 1) (`scene_sensor.add_noise`), a real value near 0 or 1
+reading = clip(T + NOISE_FRACTION * u, 0, 1) (`kernels/sensors.noisy`), a real value near 0 or 1
 that never flips the reading's meaning (a threshold at 0.5 recovers T exactly).
 """
 from __future__ import annotations
