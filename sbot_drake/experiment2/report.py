@@ -30,6 +30,7 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import atomic_write_text
 from sbot_drake.evolution.history import read_fitness_csv
 from sbot_drake.experiment2.figures import plot_fig12
+from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
@@ -38,10 +39,9 @@ PAPER = {  # Sec. 5.2 and Fig. 12-15 of the paper
     "generations": 1000,
     "successful_runs": 2,
     "best_fitness": None,  # plotted in Fig. 12, not given in the text
-    "phases": ("individual_phototaxis", "aggregation", "self_assembly", "collective_phototaxis"),
+    "phases": PHASES,  # all four shown by the best group (Fig. 13)
     "disassembles": True,
 }
-PHASES = PAPER["phases"]
 
 
 class ReportError(ValueError):
@@ -68,7 +68,6 @@ class RunSummary:
 @dataclass
 class Report:
     runs: list[RunSummary] = field(default_factory=list)
-    post_folders: list[str] = field(default_factory=list)
 
     def by_method(self, method: str) -> list[RunSummary]:
         return [run for run in self.runs if run.method == method]
@@ -147,7 +146,6 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
             run = by_folder.get(_post_run_folder(results, results_path))
             if run is None:
                 continue
-            report.post_folders.append(str(results_path.parent))
             run.post = {
                 "folder": str(results_path.parent),
                 "generation": results.get("provenance", {}).get("generation"),
