@@ -36,15 +36,17 @@ class Simulation:
     meshcat_visualizer: object = None
 
 
-def _fix_prey(builder, world: World) -> None:
+def fix_prey(builder, world: World, prefix: str = ""):
     """Planar profiles: the prey's friction actuators follow a stick-slip anchor fed by the
-    prey's own state (world.make_prey_anchor, a C++ system)."""
+    prey's own state (world.make_prey_anchor, a C++ system, named
+    {prefix}prey/friction_setpoint). Returns it (None without a planar prey)."""
     if world.prey_instance is None or not world.planar:
-        return
+        return None
     anchor = builder.AddSystem(make_prey_anchor(world))
-    anchor.set_name("prey/friction_setpoint")  # the stick-slip anchor
+    anchor.set_name(f"{prefix}prey/friction_setpoint")  # the stick-slip anchor
     builder.Connect(world.plant.get_state_output_port(world.prey_instance), anchor.get_input_port(0))
     builder.Connect(anchor.get_output_port(0), world.plant.get_desired_state_input_port(world.prey_instance))
+    return anchor
 
 
 def build_simulation(scenario: Scenario, meshcat=None, extra_sensors=()) -> Simulation:
@@ -57,7 +59,7 @@ def build_simulation(scenario: Scenario, meshcat=None, extra_sensors=()) -> Simu
     scene = builder.AddSystem(SceneSnapshot(world))
     scene.set_name("world/scene")
     builder.Connect(world.plant.get_state_output_port(), scene.GetInputPort("plant_state"))
-    _fix_prey(builder, world)
+    fix_prey(builder, world)
     sbots = []
     for i, spec in enumerate(scenario.controllers()):
         sbot = add_sbot(builder, world, i, spec, scene.GetOutputPort("scene"), disabled=i in scenario.disabled_robots,
@@ -93,7 +95,7 @@ def build_bare_plant(scenario: Scenario, times=None, commands=None):
     Returns (diagram, world)."""
     builder = DiagramBuilder()
     world = add_world(builder, scenario)
-    _fix_prey(builder, world)
+    fix_prey(builder, world)
     for i, robot in enumerate(world.robots):
         if commands is None:
             full = params.WHEEL_SPEED_LIMIT

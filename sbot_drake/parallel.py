@@ -144,6 +144,15 @@ class _RayWorker:
             return index, False, traceback.format_exc()
 
 
+def split_chunks(items: list, count: int) -> list[list]:
+    """`items` in `count` contiguous chunks of near-equal size (none empty)."""
+    count = max(1, min(count, len(items)))
+    import numpy as np
+
+    bounds = np.linspace(0, len(items), count + 1).round().astype(int).tolist()
+    return [items[a:b] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
 class WorkerPool:
     """Evaluate tasks with worker objects built once per worker (see the module docstring).
 
@@ -253,6 +262,21 @@ class WorkerPool:
             first = min(failures)
             raise TaskError(first, failures[first], total)
         return [outcomes[i][1] for i in range(total)]
+
+    def map_chunked(self, items: Iterable[Any], chunks_per_worker: int = 4, progress: ProgressFn | None = None) -> list[Any]:
+        """`map` for workers that take a list of tasks and return a list of results (the
+        batched engines): `items` are dealt out in contiguous chunks (one chunk on the
+        serial backend, `chunks_per_worker` per worker otherwise) and the results come back
+        flat, in item order. Chunking changes no result when the worker's results do not
+        depend on which tasks share its batch (the engines' guarantee). `progress(done,
+        total)` counts items, as chunks finish (estimated evenly within them)."""
+        items = list(items)
+        chunks = split_chunks(items, 1 if self.backend == "serial" else self.workers * chunks_per_worker)
+        report = None
+        if progress is not None:
+            def report(done: int, total: int) -> None:
+                progress(len(items) if done == total else round(done * len(items) / max(total, 1)), len(items))
+        return [result for chunk in self.map(chunks, progress=report) for result in chunk]
 
     def _map_here(self, items: list[Any], progress: ProgressFn | None) -> list[Any]:
         total = len(items)

@@ -30,12 +30,12 @@ SEED, NOISE_ON = 0, 1  # indices into the numeric parameter
 MIN_ZONE_CAPACITY = 4  # temperature zones a trial may set (Fig. 14's corridor needs 3)
 
 
-class SceneSnapshot(LeafSystem):
-    """Inputs: "plant_state" (plant), "sbot{i}_commands" (each controller). Output: "scene"."""
+class SceneReader:
+    """Turns one world's plant state and its robots' commands into a `Scene`: the
+    computation of `SceneSnapshot`, callable without a system (the batched Experiment 1
+    engine builds every scene's snapshot with it, so both see the same numbers)."""
 
     def __init__(self, world):
-        super().__init__()
-        plant = world.plant
         self._planar = world.planar
         robots = world.robots
         self._turret_q = np.array([[r.turret_joint.position_start(), r.turret_release.position_start()] for r in robots], dtype=int).reshape(-1, 2)
@@ -51,7 +51,7 @@ class SceneSnapshot(LeafSystem):
                 self._prey_q = world.prey_body.floating_positions_start() + np.array([4, 5])
         arena = world.arena
         prey = world.scenario.prey
-        self._static = dict(
+        self.static = dict(
             robot_radius=params.SBOT_RADIUS,
             prey_radius=params.PREY_RADIUS,
             prey_colour=Colour.parse(prey.colour) if prey is not None else Colour.RED,
@@ -61,6 +61,53 @@ class SceneSnapshot(LeafSystem):
             default_temperature=arena.default_temperature,
             counter_noise=world.scenario.noise_generator == "counter",
         )
+
+    @property
+    def num_robots(self) -> int:
+        return len(self._turret_q)
+
+    def empty(self) -> Scene:
+        n = self.num_robots
+        return Scene(0.0, 0, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, int), np.zeros(n, bool), **self.static)
+
+    def scene(self, q: np.ndarray, commands: np.ndarray, time: float, noise_seed: int, noise_on: bool, zones: tuple) -> Scene:
+        """The Scene at `time` (s) from the plant's state `q` (its positions first), the
+        robots' commands (N x NUM_COMMANDS: LED and loudspeaker), the noise seed and switch
+        and the temperature zones."""
+        base = q[self._base_q]
+        if self._planar:
+            xy, chassis_yaw = base[:, :2], base[:, 2]
+        else:
+            quaternion = base[:, :4] / np.linalg.norm(base[:, :4], axis=1, keepdims=True)
+            w, x, y, z = quaternion.T
+            xy = base[:, 4:6]
+            chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0] of a unit quaternion
+        turret_yaw = wrap_angles(chassis_yaw + q[self._turret_q].sum(axis=1))
+        chassis_yaw = wrap_angles(chassis_yaw)
+        return Scene(
+            time=time,
+            step=int(round(time / params.CONTROL_PERIOD)),
+            robot_xy=xy,
+            chassis_yaw=chassis_yaw,
+            turret_yaw=turret_yaw,
+            led=commands[:, Command.LED].astype(int),
+            speaker=commands[:, Command.SPEAKER] > 0.5,
+            prey_xy=None if self._prey_q is None else q[self._prey_q].copy(),
+            noise_enabled=noise_on,
+            noise_seed=noise_seed,
+            zones=zones,
+            **self.static,
+        )
+
+
+class SceneSnapshot(LeafSystem):
+    """Inputs: "plant_state" (plant), "sbot{i}_commands" (each controller). Output: "scene"."""
+
+    def __init__(self, world):
+        super().__init__()
+        plant = world.plant
+        arena = world.arena
+        self.reader = SceneReader(world)
         self._state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._commands = [
             self.DeclareVectorInputPort(f"{r.name}_commands", NUM_COMMANDS) for r in world.robots
@@ -96,43 +143,14 @@ class SceneSnapshot(LeafSystem):
         return self._zones_cache[1]
 
     def empty(self) -> Scene:
-        n = len(self._turret_q)
-        return Scene(0.0, 0, np.zeros((n, 2)), np.zeros(n), np.zeros(n), np.zeros(n, int), np.zeros(n, bool), **self._static)
+        return self.reader.empty()
 
     def set_noise(self, context, seed: int, enabled: bool) -> None:
         """Set the trial's noise seed and switch (in the system's own `context`)."""
         context.get_mutable_numeric_parameter(0).SetFromVector([float(seed), float(enabled)])
 
     def _CalcScene(self, context, output):
-        q = self._state.Eval(context)
-        base = q[self._base_q]
-        if self._planar:
-            xy, chassis_yaw = base[:, :2], base[:, 2]
-        else:
-            quaternion = base[:, :4] / np.linalg.norm(base[:, :4], axis=1, keepdims=True)
-            w, x, y, z = quaternion.T
-            xy = base[:, 4:6]
-            chassis_yaw = np.arctan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # R[1,0], R[0,0] of a unit quaternion
-        turret_yaw = wrap_angles(chassis_yaw + q[self._turret_q].sum(axis=1))
-        chassis_yaw = wrap_angles(chassis_yaw)
         commands = np.array([port.Eval(context) for port in self._commands]).reshape(-1, NUM_COMMANDS)
         parameter = context.get_numeric_parameter(0).value()
-        time = context.get_time()
-        step = int(round(time / params.CONTROL_PERIOD))
-        noise_on = bool(parameter[NOISE_ON])
-        output.set_value(
-            Scene(
-                time=time,
-                step=step,
-                robot_xy=xy,
-                chassis_yaw=chassis_yaw,
-                turret_yaw=turret_yaw,
-                led=commands[:, Command.LED].astype(int),
-                speaker=commands[:, Command.SPEAKER] > 0.5,
-                prey_xy=None if self._prey_q is None else q[self._prey_q].copy(),
-                noise_enabled=noise_on,
-                noise_seed=int(parameter[SEED]),
-                zones=self._zones(context),
-                **self._static,
-            )
-        )
+        output.set_value(self.reader.scene(self._state.Eval(context), commands, context.get_time(), int(parameter[SEED]),
+                                           bool(parameter[NOISE_ON]), self._zones(context)))

@@ -119,6 +119,68 @@ class TrialRecord:
         return [out / n for n in ("trial.npz", "poses.csv", "events.csv", "summary.json")]
 
 
+def quaternion_rows(plant) -> np.ndarray:
+    """(M, 4) indices into the plant's q of the free bodies' quaternions (3d: chassis, prey)."""
+    return np.array([b.floating_positions_start() + np.arange(4) for b in
+                     (plant.get_body(i) for i in plant.GetFloatingBaseBodies()) if b.has_quaternion_dofs()],
+                    dtype=int).reshape(-1, 4)
+
+
+def normalise_quaternions(plant, plant_context, rows: np.ndarray) -> None:
+    """Rescale the quaternions at `rows` (quaternion_rows) of the state to unit length (3d;
+    planar has none). Drake's discrete plant steps them as q + dt N(q) v without
+    renormalising (Drake issue #14800), so their norm grows with every turn: 1.00 -> 1.40
+    in 30 s of spinning on the spot at 3 rad/s. The pose they stand for is unchanged."""
+    if not len(rows):
+        return
+    q = plant.GetPositions(plant_context)
+    quaternions = q[rows]
+    q[rows] = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
+    plant.SetPositions(plant_context, q)
+
+
+class DivergenceCheck:
+    """Whether one world's state is still sound: finite, no robot or prey faster than
+    params.MAX_SPEED, no penetration deeper than params.max_penetration. Calling it with
+    the plant's context returns '' if sound, else why not."""
+
+    def __init__(self, world):
+        self.world = world
+        self.plant = world.plant
+        self.limit = params.max_penetration(world.scenario.time_step)
+        self._translation_v = self._translational_velocity_indices()
+
+    def _translational_velocity_indices(self) -> np.ndarray:
+        """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
+        world = self.world
+        if world.planar:
+            joints = [r.drive_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
+            rows = [[j.velocity_start() for j in pair] for pair in joints]
+        else:
+            bodies = [r.chassis for r in world.robots] + ([world.prey_body] if world.prey_body is not None else [])
+            rows = [[b.floating_velocities_start_in_v() + 3, b.floating_velocities_start_in_v() + 4] for b in bodies]
+        return np.array(rows, dtype=int).reshape(-1, 2)
+
+    def __call__(self, plant_context) -> str:
+        plant = self.plant
+        state = plant.GetPositionsAndVelocities(plant_context)
+        if not np.all(np.isfinite(state)):
+            return "state is not finite (NaN or inf)"
+        v = state[plant.num_positions():]
+        speeds = np.hypot(v[self._translation_v[:, 0]], v[self._translation_v[:, 1]])
+        if len(speeds) and speeds.max() > params.MAX_SPEED:
+            k = int(np.argmax(speeds))
+            who = self.world.robots[k].name if k < self.world.num_robots else "prey"
+            return f"{who} moves at {speeds[k]:.2f} m/s > {params.MAX_SPEED} m/s"
+        # From the current geometry: the plant's contact-results output would cost a
+        # discrete solve (unsampled) or lag a step and miss overlapping starts (sampled).
+        query = plant.get_geometry_query_input_port().Eval(plant_context)
+        depths = [pair.depth for pair in query.ComputePointPairPenetration()]
+        if depths and max(depths) > self.limit:
+            return f"penetration {max(depths) * 1000:.1f} mm > {self.limit * 1000:.0f} mm"
+        return ""
+
+
 class TrialRunner:
     """Runs trials of one scenario on one diagram, built once."""
 
@@ -138,22 +200,8 @@ class TrialRunner:
         self.simulator = Simulator(self.simulation.diagram, self.context)
         self.gripper = GripperPhysics(world, [s.gripper for s in self.simulation.sbots])
         self.turret = TurretLocks(world, [s.turret for s in self.simulation.sbots])
-        self._translation_v = self._translational_velocity_indices()
-        # Quaternions of the free bodies (3d: chassis, prey) in the plant's q, (M, 4).
-        self._quaternion_q = np.array([b.floating_positions_start() + np.arange(4) for b in
-                                       (self.plant.get_body(i) for i in self.plant.GetFloatingBaseBodies())
-                                       if b.has_quaternion_dofs()], dtype=int).reshape(-1, 4)
-
-    def _translational_velocity_indices(self) -> np.ndarray:
-        """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
-        world = self.world
-        if world.planar:
-            joints = [r.drive_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
-            rows = [[j.velocity_start() for j in pair] for pair in joints]
-        else:
-            bodies = [r.chassis for r in world.robots] + ([world.prey_body] if world.prey_body is not None else [])
-            rows = [[b.floating_velocities_start_in_v() + 3, b.floating_velocities_start_in_v() + 4] for b in bodies]
-        return np.array(rows, dtype=int).reshape(-1, 2)
+        self.divergence = DivergenceCheck(world)
+        self._quaternion_q = quaternion_rows(self.plant)
 
     def set_controller_parameter(self, name: str, value, robots=None) -> None:
         """Set controller parameter `name` (e.g. the assembly "weights") of `robots` (indices;
@@ -199,17 +247,8 @@ class TrialRunner:
         return placement
 
     def normalise_quaternions(self) -> None:
-        """Rescale the free bodies' quaternions in the state to unit length (3d; planar has
-        none). Drake's discrete plant steps them as q + dt N(q) v without renormalising
-        (Drake issue #14800), so their norm grows with every turn: 1.00 -> 1.40 in 30 s of
-        spinning on the spot at 3 rad/s. The pose they stand for is unchanged."""
-        if not len(self._quaternion_q):
-            return
-        plant_context = self.plant.GetMyMutableContextFromRoot(self.context)
-        q = self.plant.GetPositions(plant_context)
-        quaternions = q[self._quaternion_q]
-        q[self._quaternion_q] = quaternions / np.linalg.norm(quaternions, axis=1, keepdims=True)
-        self.plant.SetPositions(plant_context, q)
+        """Rescale the free bodies' quaternions to unit length (module function of that name)."""
+        normalise_quaternions(self.plant, self.plant.GetMyMutableContextFromRoot(self.context), self._quaternion_q)
 
     # --- reading ------------------------------------------------------------------------
     def commands(self) -> np.ndarray:
@@ -235,26 +274,8 @@ class TrialRunner:
         return list(system.GetOutputPort("edges").Eval(system.GetMyContextFromRoot(self.context)))
 
     def check_divergence(self) -> str:
-        """'' if the state is sound, else why not."""
-        plant = self.plant
-        plant_context = plant.GetMyContextFromRoot(self.context)
-        state = plant.GetPositionsAndVelocities(plant_context)
-        if not np.all(np.isfinite(state)):
-            return "state is not finite (NaN or inf)"
-        v = state[plant.num_positions():]
-        speeds = np.hypot(v[self._translation_v[:, 0]], v[self._translation_v[:, 1]])
-        if len(speeds) and speeds.max() > params.MAX_SPEED:
-            k = int(np.argmax(speeds))
-            who = self.world.robots[k].name if k < self.world.num_robots else "prey"
-            return f"{who} moves at {speeds[k]:.2f} m/s > {params.MAX_SPEED} m/s"
-        # From the current geometry: the plant's contact-results output would cost a
-        # discrete solve (unsampled) or lag a step and miss overlapping starts (sampled).
-        query = plant.get_geometry_query_input_port().Eval(plant_context)
-        depths = [pair.depth for pair in query.ComputePointPairPenetration()]
-        limit = params.max_penetration(self.scenario.time_step)
-        if depths and max(depths) > limit:
-            return f"penetration {max(depths) * 1000:.1f} mm > {limit * 1000:.0f} mm"
-        return ""
+        """'' if the state is sound, else why not (DivergenceCheck)."""
+        return self.divergence(self.plant.GetMyContextFromRoot(self.context))
 
     # --- running ------------------------------------------------------------------------
     def run(
@@ -332,7 +353,11 @@ class TrialRunner:
         return record
 
     def _prey_pose(self) -> np.ndarray:
-        plant_context = self.plant.GetMyContextFromRoot(self.context)
-        X = self.plant.EvalBodyPoseInWorld(plant_context, self.world.prey_body)
-        R = X.rotation().matrix()
-        return np.array([X.translation()[0], X.translation()[1], math.atan2(R[1, 0], R[0, 0])])
+        return prey_pose(self.plant, self.plant.GetMyContextFromRoot(self.context), self.world.prey_body)
+
+
+def prey_pose(plant, plant_context, body) -> np.ndarray:
+    """[x (m), y (m), yaw (rad)] of the prey `body` in the world."""
+    X = plant.EvalBodyPoseInWorld(plant_context, body)
+    R = X.rotation().matrix()
+    return np.array([X.translation()[0], X.translation()[1], math.atan2(R[1, 0], R[0, 0])])

@@ -57,15 +57,16 @@ def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
     return SymbolicVectorSystem(input=commands + state, output=q_desired + v_desired)
 
 
-def add_drive(builder, world, robot, commands_port):
-    """Wire `commands_port` -> {name}/drive_mux (with the robot's plant state) -> {name}/drive
-    -> the plant's desired-state input of the robot. Returns the drive system."""
+def add_drive(builder, world, robot, commands_port, prefix: str = ""):
+    """Wire `commands_port` -> {prefix}{name}/drive_mux (with the robot's plant state) ->
+    {prefix}{name}/drive -> the plant's desired-state input of the robot. Returns the drive
+    system. `prefix` keeps names unique when a diagram holds several worlds."""
     plant = world.plant
     state_port = plant.get_state_output_port(robot.instance)
     mux = builder.AddSystem(Multiplexer([commands_port.size(), state_port.size()]))
-    mux.set_name(f"{robot.name}/drive_mux")
+    mux.set_name(f"{prefix}{robot.name}/drive_mux")
     drive = builder.AddSystem(make_drive(robot, world.planar, state_port.size()))
-    drive.set_name(f"{robot.name}/drive")
+    drive.set_name(f"{prefix}{robot.name}/drive")
     builder.Connect(commands_port, mux.get_input_port(0))
     builder.Connect(state_port, mux.get_input_port(1))
     builder.Connect(mux.get_output_port(0), drive.get_input_port(0))

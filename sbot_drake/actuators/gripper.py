@@ -66,6 +66,31 @@ def light_barrier(scene: Scene, i: int, max_misalignment: float = params.GRIPPER
     return int(np.flatnonzero(candidates)[np.argmin(gap[candidates])])
 
 
+def next_gripper_state(status: GripperStatus, target: int, close: bool, scene: Scene, i: int) -> tuple[GripperStatus, int]:
+    """Robot i's gripper [status, target] after one control instant's decision (the
+    `Gripper` docstring): CLOSED_EMPTY opens again; "close" while open connects to the ring
+    the closing teeth hold (or closes on nothing); "open" while connected releases."""
+    if status == GripperStatus.CLOSED_EMPTY:  # reported for one step: open and ready again
+        status, target = GripperStatus.OPEN, NO_TARGET
+    if close and status == GripperStatus.OPEN:
+        target = light_barrier(scene, i, params.GRIPPER_MAX_MISALIGNMENT)
+        status = GripperStatus.CLOSED_EMPTY if target == NO_TARGET else GripperStatus.CONNECTED
+    elif not close and status == GripperStatus.CONNECTED:
+        status, target = GripperStatus.OPEN, NO_TARGET
+    return status, target
+
+
+def idle_grippers(statuses: np.ndarray, commands: np.ndarray) -> np.ndarray:
+    """(N,) bool: grippers whose update would change nothing (open and told to stay open);
+    `statuses` (N, 2) [status, target], `commands` (N, NUM_COMMANDS)."""
+    return (statuses[:, 0] == GripperStatus.OPEN) & (commands[:, Command.GRIPPER_CLOSE] <= 0.5)
+
+
+def weld_request(status: GripperStatus, target: int) -> int:
+    """The body a gripper in [status, target] holds welded (robot index, N for the prey), or -1."""
+    return int(target) if status == GripperStatus.CONNECTED else NO_TARGET
+
+
 class Gripper(LeafSystem):
     """`sbot{i}/gripper`: inputs "scene" and "commands" (the robot's controller); outputs
     "gripper" = [status, target, barrier] and "weld_request" = [the body to weld the jaw to
@@ -111,13 +136,7 @@ class Gripper(LeafSystem):
     def _Update(self, context, state):
         status, target = self.status(context)
         close = self._commands.Eval(context)[Command.GRIPPER_CLOSE] > 0.5
-        if status == GripperStatus.CLOSED_EMPTY:  # reported for one step: open and ready again
-            status, target = GripperStatus.OPEN, NO_TARGET
-        if close and status == GripperStatus.OPEN:
-            target = self.grasp_target(context)
-            status = GripperStatus.CLOSED_EMPTY if target == NO_TARGET else GripperStatus.CONNECTED
-        elif not close and status == GripperStatus.CONNECTED:
-            status, target = GripperStatus.OPEN, NO_TARGET
+        status, target = next_gripper_state(status, target, close, self._scene.Eval(context), self.robot_index)
         state.get_mutable_discrete_state(self.state_index).SetFromVector([float(status), float(target)])
 
     def _CalcOutput(self, context, output):
@@ -125,8 +144,7 @@ class Gripper(LeafSystem):
         output.SetFromVector([status, target, float(self.barrier_target(context) != NO_TARGET)])
 
     def _CalcRequest(self, context, output):
-        status, target = self.status(context)
-        output.SetFromVector([float(target if status == GripperStatus.CONNECTED else NO_TARGET)])
+        output.SetFromVector([float(weld_request(*self.status(context)))])
 
 
 class ConnectionGraph(LeafSystem):
@@ -229,23 +247,28 @@ class GripperPhysics:
         told to stay open is left alone (its update would change nothing). Returns the
         events (i, 'connect'|'release'|'miss', target)."""
         before = self.statuses(root_context)
-        idle = (before[:, 0] == GripperStatus.OPEN) & (commands[:, Command.GRIPPER_CLOSE] <= 0.5)
-        active = [i for i in range(len(self.grippers)) if not idle[i]]
+        active = np.flatnonzero(~idle_grippers(before, commands)).tolist()
         update_together([self.grippers[i] for i in active], root_context)
-        after = self.statuses(root_context)
-        events = []
-        for i in active:
-            gripper = self.grippers[i]
-            request = int(gripper.GetOutputPort("weld_request").Eval(gripper.GetMyContextFromRoot(root_context))[0])
-            if after[i, 0] == GripperStatus.CLOSED_EMPTY:
-                events.append((i, "miss", NO_TARGET))
-            if request == self._applied[i]:
-                continue
-            if self._applied[i] != NO_TARGET:
-                self.welds.release(root_context, i, self.welds.target_key(self._applied[i]))
-                events.append((i, "release", int(before[i, 1])))
-            if request != NO_TARGET:
-                self.welds.connect(root_context, i, self.welds.target_key(request))
-                events.append((i, "connect", request))
-            self._applied[i] = request
-        return events
+        return copy_requests(self.welds, root_context, self._applied, before, self.statuses(root_context), active)
+
+
+def copy_requests(welds: Welds, root_context, applied: list, before: np.ndarray, after: np.ndarray, active) -> list[tuple]:
+    """Weld and release in one world as its grippers now request: `before`, `after` (N, 2)
+    [status, target] around this instant's decisions of the grippers `active` (indices, in
+    order); `applied` (N,) the target welded per gripper in the context, updated in place.
+    Returns the events (i, 'connect'|'release'|'miss', target)."""
+    events = []
+    for i in active:
+        request = weld_request(after[i, 0], after[i, 1])
+        if after[i, 0] == GripperStatus.CLOSED_EMPTY:
+            events.append((i, "miss", NO_TARGET))
+        if request == applied[i]:
+            continue
+        if applied[i] != NO_TARGET:
+            welds.release(root_context, i, welds.target_key(applied[i]))
+            events.append((i, "release", int(before[i, 1])))
+        if request != NO_TARGET:
+            welds.connect(root_context, i, welds.target_key(request))
+            events.append((i, "connect", request))
+        applied[i] = request
+    return events

@@ -24,7 +24,7 @@ from sbot_drake.controllers.assembly import (
     assembly_step,
 )
 from sbot_drake.controllers.base import Controller, make_commands
-from sbot_drake.controllers.transport import START_RULES, transport_step
+from sbot_drake.controllers.transport import START_RULES, reads_torques, transport_step
 from sbot_drake.scene import Colour
 
 
@@ -42,6 +42,12 @@ def modular_step(weights, p: Percepts, s: ModuleState, start_rule: str = "paper"
         return Action(led=Colour.BLUE, lines=("disabled",)), s
     led = Colour.RED if s.connected_at >= 0 else Colour.BLUE  # EXPIRED: stand still
     return Action(turret_angle=s.turret_command, gripper_close=s.connected_at >= 0, led=led, lines=("expired",)), s
+
+
+def action_commands(action: Action) -> np.ndarray:
+    """The command vector (controllers.base.Command) of one step's `Action`."""
+    return make_commands(left=action.left, right=action.right, turret_angle=action.turret_angle,
+                         gripper_close=action.gripper_close, led=action.led)
 
 
 class ModularController(Controller):
@@ -69,11 +75,13 @@ class ModularController(Controller):
         """The modules' memory in this controller's `context`."""
         return ModuleState.from_vector(context.get_discrete_state(self._module_state).value())
 
-    def percepts(self, context, mode: Mode) -> Percepts:
+    def percepts(self, context, state: ModuleState) -> Percepts:
         """What the module in charge reads (the others' inputs are left at their defaults,
         so unused sensors are not evaluated): Algorithm I the features, proximity and
-        gripper; Algorithm II the camera, motor torques and turret encoder."""
+        gripper; Algorithm II the camera, the turret encoder and, when it reads them
+        (transport.reads_torques), the motor torques."""
         t = self.control_time(context)
+        mode = state.mode
         if mode == Mode.ASSEMBLY:
             gripper = self.read(context, "gripper")
             return Percepts(
@@ -87,16 +95,15 @@ class ModularController(Controller):
             return Percepts(
                 t=t,
                 detections=tuple(self.read(context, "detections")),
-                torques=self.read(context, "torques"),
+                torques=self.read(context, "torques") if reads_torques(state, self.start_rule) else np.zeros(3),
                 turret_angle=float(self.read(context, "turret_angle")[0]),
             )
         return Percepts(t=t)
 
     def compute(self, context, state) -> np.ndarray:
         current = self.module_state(context)
-        percepts = self.percepts(context, current.mode)
+        percepts = self.percepts(context, current)
         action, new = modular_step(self.parameter(context, "weights"), percepts, current, self.start_rule)
         state.get_mutable_discrete_state(self._module_state).SetFromVector(new.to_vector())
-        return make_commands(left=action.left, right=action.right, turret_angle=action.turret_angle,
-                             gripper_close=action.gripper_close, led=action.led)
+        return action_commands(action)
 

@@ -109,6 +109,14 @@ def transport_step(p: Percepts, s: ModuleState, start_rule: str = "paper") -> tu
     return _transport_move(p, s)
 
 
+def reads_torques(s: ModuleState, start_rule: str = "paper") -> bool:
+    """Whether `transport_step` reads the motor torques this step: only to detect
+    stagnation (line 4) while pulling, or while probing under the collective rule. Reading
+    them costs the plant a contact solve, so the callers skip them otherwise (the step's
+    result does not depend on them then)."""
+    return s.mode == Mode.TRANSPORT or (s.mode == Mode.WAITING and start_rule == "collective")
+
+
 def _stand_still(s: ModuleState, lines: tuple[str, ...]) -> tuple[Action, ModuleState]:
     return Action(turret_angle=s.turret_command, gripper_close=True, led=Colour.RED, lines=lines), replace(s, stagnant_steps=0)
 

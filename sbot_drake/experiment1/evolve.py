@@ -46,6 +46,7 @@ EVOLUTION_PROFILE = "fast"  # dt 0.1 s: 10x cheaper; connections are checked in 
 VALIDATION_CANDIDATES = 5
 VALIDATION_TRIALS = 10
 TOUCH_GAP = 0.005  # m: two s-bots closer than this (edge to edge) touch
+EVALUATION_SCENES = 4  # scenes per batched engine (results do not depend on it)
 
 
 @dataclass(frozen=True)
@@ -89,22 +90,23 @@ def trial_fitness(record, duration: float) -> float:
 
 
 class AssemblyEvaluator:
-    """A worker: one TrialRunner of the evaluation scenario, built once per process.
-    Task: (weights (15,), seed) -> (fitness, diverged)."""
+    """A worker: one batched engine of the evaluation scenario (experiment1/engine.py,
+    EVALUATION_SCENES scenes), built once per process. Task: a list of (weights (15,),
+    seed) -> the list of their (fitness, diverged)."""
 
     def __init__(self, robots: int, duration: float):
-        from sbot_drake.trial import TrialRunner
+        from sbot_drake.experiment1.engine import BatchedArena
 
         scenario = transport_scenario("hold", weights=np.zeros(15), profile=EVOLUTION_PROFILE, duration=duration,
                                       robots=robots)
-        self.runner = TrialRunner(scenario)
+        self.engine = BatchedArena(scenario, EVALUATION_SCENES)
         self.duration = duration
 
-    def __call__(self, task) -> tuple[float, bool]:
-        weights, seed = task
-        self.runner.set_controller_parameter("weights", weights)
-        record = self.runner.run(seed=seed)
-        return trial_fitness(record, self.duration), not record.ok
+    def __call__(self, tasks) -> list[tuple[float, bool]]:
+        from sbot_drake.experiment1.engine import ArenaTask
+
+        outcomes = self.engine.run([ArenaTask(int(seed), tuple(np.asarray(weights, dtype=float))) for weights, seed in tasks])
+        return [(trial_fitness(o.record, self.duration), not o.record.ok) for o in outcomes]
 
 
 def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bool = False, log=print,
@@ -123,7 +125,7 @@ def evolve_assembly(settings: EvolutionSettings, out_dir: str | Path, resume: bo
 
         def evaluate_many(weight_rows, seeds):
             tasks = [(w, s) for w in weight_rows for s in seeds]
-            results = pool.map(tasks)
+            results = pool.map_chunked(tasks)
             diverged[0] += sum(d for _, d in results)
             return np.array([f for f, _ in results]).reshape(len(weight_rows), len(seeds)).mean(axis=1)
 

@@ -2,7 +2,8 @@
 
 `run_trials(config, out_dir)` runs `config.trials` trials of one configuration (start
 rule, disabled s-bots, profile) in `config.workers` processes (sbot_drake.parallel; each
-process builds its diagram once). Trial k's seed is `trial_seeds(seed, 0, trials)[k]`
+process builds one batched engine once, experiment1/engine.py, whose records equal the
+per-s-bot cluster's trial runner's). Trial k's seed is `trial_seeds(seed, 0, trials)[k]`
 (SeedSequence), so trial k meets the same start configuration under every configuration
 and the results do not depend on the number of workers. A trial ends when the prey
 enters the target zone or after `duration` s.
@@ -25,10 +26,12 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.evolution import trial_seeds
 from sbot_drake.experiment1.metrics import TrialMetrics, measure
-from sbot_drake.experiment1.setup import stop_in_target_zone, transport_scenario
+from sbot_drake.experiment1.setup import prey_in_target_zone, transport_scenario
 from sbot_drake.parallel import WorkerPool
 
 PATH_EVERY = 5  # control steps between saved prey-path rows (0.5 s)
+TRANSPORT_SCENES = 2  # scenes per batched engine (planar trials: the plants' steps dominate; results do not depend on it)
+CHUNKS_PER_WORKER = 4
 
 
 @dataclass(frozen=True)
@@ -64,22 +67,25 @@ class TrialResult:
 
 
 class TransportWorker:
-    """A worker process's trial runner. Task: (trial index, seed) -> TrialResult."""
+    """A worker process's batched engine (experiment1/engine.py, TRANSPORT_SCENES scenes),
+    built once. Task: a list of (trial index, seed) -> the list of their TrialResults."""
 
     def __init__(self, config: TransportConfig):
-        from sbot_drake.trial import TrialRunner
+        from sbot_drake.experiment1.engine import BatchedArena
 
         self.config = config
-        self.runner = TrialRunner(config.scenario())
+        self.engine = BatchedArena(config.scenario(), TRANSPORT_SCENES, stop=lambda scene: prey_in_target_zone(scene.prey_xy))
 
-    def __call__(self, task) -> TrialResult:
-        trial, seed = task
-        runner = self.runner
-        record = runner.run(seed=seed, stop=stop_in_target_zone)
-        states = [s.controller.module_state(s.controller.GetMyContextFromRoot(runner.context))
-                  for s in runner.simulation.sbots]
-        blocked = sum(1 for s in states if s.connected_at >= 0 and s.pulling_since < 0)
-        metrics = measure(record, trial, self.config.disabled, blocked)
+    def __call__(self, tasks) -> list[TrialResult]:
+        from sbot_drake.experiment1.engine import ArenaTask
+
+        outcomes = self.engine.run([ArenaTask(int(seed), label=int(trial)) for trial, seed in tasks])
+        return [self._result(outcome) for outcome in outcomes]
+
+    def _result(self, outcome) -> TrialResult:
+        record = outcome.record
+        blocked = sum(1 for s in outcome.modules if s.connected_at >= 0 and s.pulling_since < 0)
+        metrics = measure(record, outcome.label, self.config.disabled, blocked)
         path = np.column_stack([record.times, record.prey])[::PATH_EVERY]
         if len(record.times) % PATH_EVERY != 1:
             path = np.vstack([path, np.append(record.times[-1], record.prey[-1])])
@@ -93,7 +99,7 @@ def run_trials(config: TransportConfig, out_dir: str | Path | None = None, progr
     line that ran them). `progress(done, total)` as trials finish."""
     tasks = list(enumerate(config.seeds()))
     with WorkerPool(TransportWorker, config.workers, init_args=(config,), backend=backend, address=address) as pool:
-        results = pool.map(tasks, progress=progress)
+        results = pool.map_chunked(tasks, CHUNKS_PER_WORKER, progress=progress)
     if out_dir is not None:
         write_trials(config, results, out_dir, command)
     return results

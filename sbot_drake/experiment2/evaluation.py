@@ -73,13 +73,6 @@ def _collect(outcomes, population: int, trials: int) -> Evaluation:
     return Evaluation(fitness, table)
 
 
-def _chunks(items: list, count: int) -> list[list]:
-    """`items` in `count` contiguous chunks of near-equal size (none empty)."""
-    count = max(1, min(count, len(items)))
-    bounds = np.linspace(0, len(items), count + 1).round().astype(int)
-    return [items[a:b] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
-
-
 class Evaluator:
     """Base: settings, the trial list of a generation, and result collection."""
 
@@ -136,8 +129,7 @@ class PoolEvaluator(Evaluator):
         return self.pool.restarts
 
     def run_tasks(self, tasks):
-        chunks = _chunks(list(tasks), 1 if self.pool.backend == "serial" else self.pool.workers * CHUNKS_PER_WORKER)
-        return [outcome for chunk in self.pool.map(chunks) for outcome in chunk]
+        return self.pool.map_chunked(tasks, CHUNKS_PER_WORKER)
 
     def close(self) -> None:
         self.pool.close()

@@ -27,6 +27,24 @@ from sbot_drake.kernels.vision import wrap_angle
 SATURATION = np.array([params.DRIVE_FORCE_LIMIT / 2, params.DRIVE_FORCE_LIMIT / 2, params.TURRET_TORQUE_LIMIT])
 
 
+def torque_readings(u: np.ndarray, chassis_yaw: float, planar: bool, noise: np.ndarray) -> np.ndarray:
+    """[left treel (N), right treel (N), turret (N m)] from one robot's net actuation `u`
+    (turret, then drive actuators), its chassis yaw (rad) and its 3 noise draws in [-1, 1]
+    (module docstring)."""
+    if planar:
+        forward = u[1] * np.cos(chassis_yaw) + u[2] * np.sin(chassis_yaw)
+        turn = u[3] / params.AXLE_TRACK
+        left, right = forward / 2 - turn, forward / 2 + turn
+    else:
+        left, right = u[1] / params.WHEEL_RADIUS, u[2] / params.WHEEL_RADIUS
+    return np.array([left, right, u[0]]) + params.NOISE_FRACTION * SATURATION * noise
+
+
+def turret_angle(scene, i: int) -> float:
+    """Robot i's turret encoder: turret yaw relative to the chassis (rad, wrapped)."""
+    return wrap_angle(scene.turret_yaw[i] - scene.chassis_yaw[i])
+
+
 class TorqueSensor(LeafSystem):
     """`sbot{i}/torques`: inputs "actuation" (plant net actuation of this robot), "scene"."""
 
@@ -40,19 +58,10 @@ class TorqueSensor(LeafSystem):
         self.DeclareVectorOutputPort("turret_angle", 1, self._CalcTurretAngle)
 
     def _CalcTurretAngle(self, context, output):
-        scene = self._scene.Eval(context)
-        i = self.robot_index
-        output.SetFromVector([wrap_angle(scene.turret_yaw[i] - scene.chassis_yaw[i])])
+        output.SetFromVector([turret_angle(self._scene.Eval(context), self.robot_index)])
 
     def _Calc(self, context, output):
-        u = self._actuation.Eval(context)
         scene = self._scene.Eval(context)
-        if self._planar:
-            yaw = scene.chassis_yaw[self.robot_index]
-            forward = u[1] * np.cos(yaw) + u[2] * np.sin(yaw)
-            turn = u[3] / params.AXLE_TRACK
-            left, right = forward / 2 - turn, forward / 2 + turn
-        else:
-            left, right = u[1] / params.WHEEL_RADIUS, u[2] / params.WHEEL_RADIUS
-        noise = params.NOISE_FRACTION * SATURATION * scene.noise_for(self.robot_index, "torques")
-        output.SetFromVector(np.array([left, right, u[0]]) + noise)
+        i = self.robot_index
+        output.SetFromVector(torque_readings(self._actuation.Eval(context), scene.chassis_yaw[i], self._planar,
+                                             scene.noise_for(i, "torques")))
