@@ -80,7 +80,7 @@ TARGET_TRANSPORT_RTF = 40.0
 TARGET_TRANSPORT_30_S = 600.0  # with 2 workers
 TARGET_SPEEDUP = 1.8
 TRANSPORT_CASES = ("e_transport_300s", "f_transport_30_w1", "f_transport_30_w2")
-SUITES = ("all", "core", "transport", "evaluation")
+SUITES = ("all", "core", "transport", "evaluation", "evaluation-experiment1")
 
 
 @dataclass(frozen=True)
@@ -415,7 +415,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--case", metavar="NAME", help="measure one case in this process and print its JSON row")
     parser.add_argument("--suite", choices=SUITES, default="all",
                         help="core: the simulator cases a-d and memory; transport: Experiment 1 (e, f); all (default); "
-                        "evaluation: Experiment 2's batched engine (sbot_drake/experiment2/bench.py)")
+                        "evaluation: the batched engines (sbot_drake/experiment2/bench.py); evaluation-experiment1: "
+                        "only its Experiment 1 cases (cluster against batched engine)")
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(_run_in_process(args.case, args.quick)))
@@ -426,10 +427,15 @@ def main(argv: list[str] | None = None) -> int:
         names += [case.name for case in CASES] + [MEMORY_CASE]
     if args.suite in ("all", "transport"):
         names += list(TRANSPORT_CASES)
-    if args.suite == "evaluation":
+    if args.suite.startswith("evaluation"):
         from sbot_drake.experiment2 import bench as evaluation_bench
 
-        rows = evaluation_bench.run(args.quick, log=lambda line: print(line, file=sys.stderr, flush=True))
+        log = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
+        if args.suite == "evaluation":
+            rows = evaluation_bench.run(args.quick, log=log)
+        else:
+            log("bench: d_transport_30, d_assembly_generation (cluster, then batched)")
+            rows = evaluation_bench.experiment1(args.quick)
         print(evaluation_bench.report(rows))
         if args.json:
             Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,7 @@
     sbot-drake simulate SCENARIO.yaml [--duration S] [--seed N] [--out DIR] [--html FILE]
                                       [--record traction,torques,...] [--no-noise]
     sbot-drake diagram [SCENARIO] [--out DIR]
-    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation]
+    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation|evaluation-experiment1]
     sbot-drake models [--out DIR]
     sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
     sbot-drake evolve-ctrnn [...]  (sbot_drake/experiment2/commands.py)
@@ -159,9 +159,11 @@ def build_parser() -> argparse.ArgumentParser:
                                 description="Speed, overhead over the bare plant and memory of realistic trials.")
     bench.add_argument("--quick", action="store_true", help="short version (under a minute)")
     bench.add_argument("--json", metavar="FILE", help="also write the results as JSON")
-    bench.add_argument("--suite", choices=("all", "core", "transport", "evaluation"), default="all",
+    from sbot_drake.bench import SUITES
+
+    bench.add_argument("--suite", choices=SUITES, default="all",
                        help="core: simulator cases and memory; transport: Experiment 1 trials; all (default); "
-                       "evaluation: Experiment 2's batched engine")
+                       "evaluation: the batched engines against the cluster; evaluation-experiment1: its Experiment 1 cases only")
     bench.set_defaults(handler=_bench)
 
     models = commands.add_parser("models", help="rewrite models/sdf/ from sbot_drake/params.py",

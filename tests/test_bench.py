@@ -62,9 +62,13 @@ def test_quick_evaluation_benchmark_writes_every_case(tmp_path):
     assert bench.main(["--quick", "--json", str(out), "--suite", "evaluation"]) == 0
     rows = json.loads(out.read_text())
     cases = {r["case"] for r in rows}
-    assert cases == {"a_batched", "a_bare_plant", "b_single", "c_generation", "d_transport_30", "e_cost_per_robot"}
+    assert cases == {"a_batched", "a_bare_plant", "b_single", "c_generation", "d_transport_30", "d_assembly_generation",
+                     "e_cost_per_robot"}
     for r in rows:
         for key in ("robots", "scenes", "workers", "sim_s", "wall_s", "cpu_s", "trial_s_per_cpu_s", "realtime_factor"):
             assert _positive_finite(r[key]), (r["case"], key)
     assert sorted(r["scenes"] for r in rows if r["case"] == "e_cost_per_robot") == [1, 4, 16, 64]
     assert sorted(r["workers"] for r in rows if r["case"] == "c_generation") == [1, 2]
+    for case in ("d_transport_30", "d_assembly_generation"):  # both engines, the same trials
+        engines = {r["engine"]: r for r in rows if r["case"] == case}
+        assert set(engines) == {"cluster", "batched"} and engines["batched"]["same_trials_as_cluster"] is True

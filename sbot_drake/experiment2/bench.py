@@ -8,7 +8,10 @@ unless the case says wall):
   b_single          one trial alone (K = 1): real-time factor
   c_generation      one Experiment 2 generation (population x 5 trials x 60 s), wall time,
                     with 1 and 2 process workers (--quick: 20 genotypes)
-  d_transport_30    Experiment 1's 30 trials (planar, 6 s-bots + prey) with 2 workers, wall
+  d_transport_30    Experiment 1's 30 trials (planar, 6 s-bots + prey) with 2 workers, wall,
+                    on the per-s-bot cluster and on the batched engine (experiment1/engine.py)
+  d_assembly_generation  one evolve-assembly generation (fast; 30 genotypes x 3 trials of
+                    40 s, 4 s-bots), 1 worker, on both as well
   e_cost_per_robot  CPU microseconds per robot-step for K = 1, 4, 16, 64
 """
 from __future__ import annotations
@@ -103,21 +106,103 @@ def generation(workers: int, population: int) -> dict:
                 population=population, note="cpu_s: this process and the workers' whole lives (start-up, warm-up included)")
 
 
-def transport_30(workers: int = 2, trials: int = 30) -> dict:
-    """Experiment 1's 30 trials (the committed run's configuration), wall time."""
+class ClusterTransportWorker:
+    """The reference the batched engine is measured against: Experiment 1's trials on the
+    per-s-bot cluster (trial.TrialRunner), one trial per task, as before the batched engine.
+    Task: (trial index, seed) -> its metrics row."""
+
+    def __init__(self, scenario, stop: bool):
+        from sbot_drake.experiment1.setup import stop_in_target_zone
+        from sbot_drake.trial import TrialRunner
+
+        self.runner = TrialRunner(scenario)
+        self.stop = stop_in_target_zone if stop else None
+
+    def __call__(self, task):
+        trial, seed, weights = task
+        if weights is not None:
+            self.runner.set_controller_parameter("weights", weights)
+        record = self.runner.run(seed=seed, stop=self.stop)
+        return _fingerprint(record)
+
+
+class BatchedTransportWorker:
+    """The same tasks, chunked, on the batched engine (experiment1/engine.py)."""
+
+    def __init__(self, scenario, stop: bool, scenes: int):
+        from sbot_drake.experiment1.engine import BatchedArena
+        from sbot_drake.experiment1.setup import prey_in_target_zone
+
+        self.engine = BatchedArena(scenario, scenes, stop=(lambda scene: prey_in_target_zone(scene.prey_xy)) if stop else None)
+
+    def __call__(self, tasks):
+        from sbot_drake.experiment1.engine import ArenaTask
+
+        outcomes = self.engine.run([ArenaTask(seed, None if w is None else tuple(w)) for _, seed, w in tasks])
+        return [_fingerprint(o.record) for o in outcomes]
+
+
+def _fingerprint(record) -> tuple:
+    """What two runs of a trial must agree on: simulated seconds, events, the final poses."""
+    return float(record.times[-1]), tuple(record.events), record.poses[-1].tobytes(), record.status
+
+
+def _experiment1_case(case: str, scenario, tasks, workers: int, engine: str, stop: bool, scenes: int, **extra) -> tuple[dict, list]:
     import resource
 
-    from sbot_drake.experiment1.runner import TransportConfig, run_trials
+    from sbot_drake.parallel import WorkerPool
 
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    own = time.process_time()
     wall = time.perf_counter()
-    results = run_trials(TransportConfig(trials=trials, seed=1, workers=workers))
+    if engine == "cluster":
+        with WorkerPool(ClusterTransportWorker, workers, (scenario, stop)) as pool:
+            prints = pool.map(tasks)
+    else:
+        with WorkerPool(BatchedTransportWorker, workers, (scenario, stop, scenes)) as pool:
+            prints = pool.map_chunked(tasks)
     wall = time.perf_counter() - wall
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime)
-    sim_s = sum(r.metrics.sim_s for r in results)
-    return _row("d_transport_30", 6, 1, workers, round(sim_s, 1), wall, cpu, trials=trials, profile="planar",
-                successes=sum(r.metrics.success for r in results), note="cpu_s: the workers' whole lives")
+    cpu = (after.ru_utime + after.ru_stime) - (children.ru_utime + children.ru_stime) + time.process_time() - own
+    sim_s = round(sum(p[0] for p in prints), 1)
+    row = _row(case, scenario.num_robots, scenes if engine == "batched" else 1, workers, sim_s, wall, cpu, engine=engine,
+               trials=len(tasks), profile=scenario.profile, note="cpu_s and wall_s include the workers' start-up", **extra)
+    return row, prints
+
+
+def experiment1(quick: bool = False) -> list[dict]:
+    """Experiment 1 on the per-s-bot cluster and on the batched engine, the same trials, in
+    one run: (d) the 30 transport trials (planar, 2 workers) and (d) one evolve-assembly
+    generation (fast, 30 genotypes x 3 trials of 40 s, 1 worker). Rows say whether both
+    engines gave the same trials (simulated time, events, final poses)."""
+    import numpy as np
+
+    from sbot_drake.controllers.weights import ASSEMBLY_ENCODING
+    from sbot_drake.evolution import trial_seeds
+    from sbot_drake.experiment1.evolve import EVALUATION_SCENES, EVOLUTION_DURATION, EVOLUTION_PROFILE, EVOLUTION_ROBOTS
+    from sbot_drake.experiment1.runner import TRANSPORT_SCENES, TransportConfig
+    from sbot_drake.experiment1.setup import transport_scenario
+
+    rows = []
+    config = TransportConfig(trials=4 if quick else 30, seed=1, workers=2)
+    transport = [(k, seed, None) for k, seed in enumerate(config.seeds())]
+    prints = {}
+    for engine in ("cluster", "batched"):
+        row, prints[engine] = _experiment1_case("d_transport_30", config.scenario(), transport, 2, engine, True, TRANSPORT_SCENES)
+        rows.append(row)
+    rows[-1]["same_trials_as_cluster"] = prints["cluster"] == prints["batched"]
+    rng = np.random.default_rng(7)
+    genotypes = [ASSEMBLY_ENCODING.decode(ASSEMBLY_ENCODING.random(rng)) for _ in range(6 if quick else 30)]
+    seeds = trial_seeds(1, 0, 3)
+    scenario = transport_scenario("hold", weights=np.zeros(15), profile=EVOLUTION_PROFILE,
+                                  duration=10.0 if quick else EVOLUTION_DURATION, robots=EVOLUTION_ROBOTS)
+    assembly = [(k, seed, np.asarray(w, dtype=float)) for k, w in enumerate(genotypes) for seed in seeds]
+    for engine in ("cluster", "batched"):
+        row, prints[engine] = _experiment1_case("d_assembly_generation", scenario, assembly, 1, engine, False, EVALUATION_SCENES,
+                                                population=len(genotypes))
+        rows.append(row)
+    rows[-1]["same_trials_as_cluster"] = prints["cluster"] == prints["batched"]
+    return rows
 
 
 def run(quick: bool = False, log=print) -> list[dict]:
@@ -134,8 +219,8 @@ def run(quick: bool = False, log=print) -> list[dict]:
     log("bench: c_generation")
     for workers in (1, 2):
         rows.append(generation(workers, 10 if quick else 100))
-    log("bench: d_transport_30")
-    rows.append(transport_30(2, 4 if quick else 30))
+    log("bench: d_transport_30, d_assembly_generation (cluster, then batched)")
+    rows.extend(experiment1(quick))
     return rows
 
 
@@ -147,6 +232,12 @@ def report(rows: list[dict]) -> str:
     gens = {r["workers"]: r["wall_s"] for r in rows if r["case"] == "c_generation"}
     if 1 in gens and 2 in gens:
         lines.append(f"generation: 2 workers {gens[1] / gens[2]:.2f}x faster than 1")
+    for case in ("d_transport_30", "d_assembly_generation"):
+        walls = {r["engine"]: r for r in rows if r["case"] == case}
+        if {"cluster", "batched"} <= set(walls):
+            b = walls["batched"]
+            lines.append(f"{case}: batched {walls['cluster']['wall_s'] / b['wall_s']:.2f}x faster than the cluster (wall), "
+                         f"{walls['cluster']['cpu_s'] / b['cpu_s']:.2f}x (CPU); same trials: {b['same_trials_as_cluster']}")
     costs = {r["scenes"]: r["us_per_robot_step"] for r in rows if r["case"] == "e_cost_per_robot"}
     if 4 in costs and 64 in costs:
         lines.append(f"cost per robot-step at K = 64: {costs[64] / costs[4]:.2f}x that at K = 4")
