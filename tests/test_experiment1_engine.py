@@ -80,3 +80,11 @@ def test_scenarios_without_modular_controllers_are_refused():
         BatchedArena(scenario, scenes=1)
     with pytest.raises(ValueError, match="scenes"):
         BatchedArena(transport_scenario(), scenes=0)
+
+
+def test_3d_trial_equals_the_cluster():
+    # Free bodies on wheels: quaternions renormalised per scene at every control step.
+    scenario = transport_scenario(profile="3d", duration=6.0)
+    expected = TrialRunner(scenario).run(seed=11)
+    outcome = BatchedArena(scenario, scenes=1).run([ArenaTask(11)])[0]
+    assert_same_record(expected, outcome.record)

@@ -124,10 +124,6 @@ class Gripper(LeafSystem):
         """What the light barrier sees between the teeth (index or NO_TARGET)."""
         return light_barrier(self._scene.Eval(context), self.robot_index)
 
-    def grasp_target(self, context) -> int:
-        """What closing the teeth now would hold (index or NO_TARGET)."""
-        return light_barrier(self._scene.Eval(context), self.robot_index, params.GRIPPER_MAX_MISALIGNMENT)
-
     def status(self, context) -> tuple[GripperStatus, int]:
         """[status, target] in this gripper's `context`."""
         status, target = context.get_discrete_state(self.state_index).value()

@@ -30,7 +30,7 @@ from sbot_drake.experiment1.setup import prey_in_target_zone, transport_scenario
 from sbot_drake.parallel import WorkerPool
 
 PATH_EVERY = 5  # control steps between saved prey-path rows (0.5 s)
-TRANSPORT_SCENES = 2  # scenes per batched engine (planar trials: the plants' steps dominate; results do not depend on it)
+TRANSPORT_SCENES = 1  # scenes per batched engine: planar trials are plant-bound, and a parked scene (a chunk's tail) still steps its plant; results do not depend on it
 CHUNKS_PER_WORKER = 4
 
 
