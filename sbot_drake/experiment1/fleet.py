@@ -143,12 +143,11 @@ class ModularFleet(LeafSystem):
         for s in np.flatnonzero(trials[:, DECIDING] > 0.5).tolist():
             rows = slice(s * n, (s + 1) * n)
             step = int(old["steps"][s])
-            new_commands, new_module = self._decide_scene(context, s, step, old["commands"][rows], old["module"][rows],
-                                                          old["gripper"][rows], weights[s])
+            new_commands, new_module, scene = self._decide_scene(context, s, step, old["commands"][rows],
+                                                                 old["module"][rows], old["gripper"][rows], weights[s])
             commands[rows], module[rows] = new_commands, new_module
-            # The grippers and turrets decide on the new commands (the scene's geometry
-            # is the same; only the LED colours it would show have changed).
-            scene = self.scene(context, s, new_commands, step)
+            # The grippers and turrets decide on the new commands, in the same scene: the
+            # light barrier reads only the geometry, not the LED colours that changed.
             idle = idle_grippers(old["gripper"][rows], new_commands)
             for i in np.flatnonzero(~idle).tolist():
                 status, target = old["gripper"][s * n + i]
@@ -163,7 +162,8 @@ class ModularFleet(LeafSystem):
         state.get_mutable_discrete_state(self.steps).SetFromVector(steps)
 
     def _decide_scene(self, context, s, step, commands, module, gripper, weights):
-        """Algorithms I/II for the n robots of scene s at its step `step`: (commands, module)."""
+        """Algorithms I/II for the n robots of scene s at its step `step`: (commands,
+        module, the scene they decided in)."""
         scene = self.scene(context, s, commands, step)
         t = step * params.CONTROL_PERIOD
         states = [ModuleState.from_vector(row) for row in module]
@@ -197,7 +197,7 @@ class ModularFleet(LeafSystem):
             action, new = modular_step(weights, percepts, current, self.start_rule)
             new_commands[i] = action_commands(action)
             new_module[i] = new.to_vector()
-        return new_commands, new_module
+        return new_commands, new_module, scene
 
 
 def _detections(camera, i: int) -> tuple[Detection, ...]:
