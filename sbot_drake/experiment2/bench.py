@@ -106,10 +106,11 @@ def generation(workers: int, population: int) -> dict:
                 population=population, note="cpu_s: this process and the workers' whole lives (start-up, warm-up included)")
 
 
-class ClusterTransportWorker:
+class ClusterArenaWorker:
     """The reference the batched engine is measured against: Experiment 1's trials on the
     per-s-bot cluster (trial.TrialRunner), one trial per task, as before the batched engine.
-    Task: (trial index, seed) -> its metrics row."""
+    Task: (trial index, seed, perceptron weights or None) -> the trial's `_fingerprint`;
+    `stop`: end trials when the prey reaches the target zone."""
 
     def __init__(self, scenario, stop: bool):
         from sbot_drake.experiment1.setup import stop_in_target_zone
@@ -126,8 +127,9 @@ class ClusterTransportWorker:
         return _fingerprint(record)
 
 
-class BatchedTransportWorker:
-    """The same tasks, chunked, on the batched engine (experiment1/engine.py)."""
+class BatchedArenaWorker:
+    """The same tasks, chunked, on the batched engine (experiment1/engine.py, `scenes`
+    scenes): a list of tasks -> the list of their fingerprints."""
 
     def __init__(self, scenario, stop: bool, scenes: int):
         from sbot_drake.experiment1.engine import BatchedArena
@@ -156,10 +158,10 @@ def _experiment1_case(case: str, scenario, tasks, workers: int, engine: str, sto
     own = time.process_time()
     wall = time.perf_counter()
     if engine == "cluster":
-        with WorkerPool(ClusterTransportWorker, workers, (scenario, stop)) as pool:
+        with WorkerPool(ClusterArenaWorker, workers, (scenario, stop)) as pool:
             prints = pool.map(tasks)
     else:
-        with WorkerPool(BatchedTransportWorker, workers, (scenario, stop, scenes)) as pool:
+        with WorkerPool(BatchedArenaWorker, workers, (scenario, stop, scenes)) as pool:
             prints = pool.map_chunked(tasks)
     wall = time.perf_counter() - wall
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
