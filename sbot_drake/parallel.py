@@ -146,9 +146,9 @@ class _RayWorker:
 
 def split_chunks(items: list, count: int) -> list[list]:
     """`items` in `count` contiguous chunks of near-equal size (none empty)."""
-    count = max(1, min(count, len(items)))
     import numpy as np
 
+    count = max(1, min(count, len(items)))
     bounds = np.linspace(0, len(items), count + 1).round().astype(int).tolist()
     return [items[a:b] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
 
