@@ -263,15 +263,21 @@ class WorkerPool:
             raise TaskError(first, failures[first], total)
         return [outcomes[i][1] for i in range(total)]
 
-    def map_chunked(self, items: Iterable[Any], chunks_per_worker: int = 4, progress: ProgressFn | None = None) -> list[Any]:
+    def map_chunked(self, items: Iterable[Any], chunks_per_worker: int = 4, progress: ProgressFn | None = None,
+                    chunk_size: int | None = None) -> list[Any]:
         """`map` for workers that take a list of tasks and return a list of results (the
-        batched engines): `items` are dealt out in contiguous chunks (one chunk on the
-        serial backend, `chunks_per_worker` per worker otherwise) and the results come back
-        flat, in item order. Chunking changes no result when the worker's results do not
-        depend on which tasks share its batch (the engines' guarantee). `progress(done,
-        total)` counts items, as chunks finish (estimated evenly within them)."""
+        batched engines): `items` are dealt out in contiguous chunks (`chunk_size` items
+        each if given; else one chunk on the serial backend and `chunks_per_worker` per
+        worker otherwise) and the results come back flat, in item order. Chunking changes
+        no result when the worker's results do not depend on which tasks share its batch
+        (the engines' guarantee). `progress(done, total)` counts items, as chunks finish
+        (estimated evenly within them)."""
         items = list(items)
-        chunks = split_chunks(items, 1 if self.backend == "serial" else self.workers * chunks_per_worker)
+        if chunk_size is not None:
+            count = -(-len(items) // max(1, chunk_size))
+        else:
+            count = 1 if self.backend == "serial" else self.workers * chunks_per_worker
+        chunks = split_chunks(items, count)
         report = None
         if progress is not None:
             def report(done: int, total: int) -> None:

@@ -37,3 +37,10 @@ def make_worker(scale: float = 1.0) -> SeededWorker:
 
 def failing_factory() -> SeededWorker:
     raise RuntimeError("factory cannot build the simulator")
+
+
+class BatchWorker:
+    """A worker of lists, as the batched engines are: [seed, ...] -> [(seed, draw, batch size), ...]."""
+
+    def __call__(self, seeds: list) -> list:
+        return [(s, float(np.random.default_rng(s).random()), len(seeds)) for s in seeds]

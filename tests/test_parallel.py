@@ -4,8 +4,9 @@ from __future__ import annotations
 import os
 import sys
 
+import numpy as np
 import pytest
-from parallel_helpers import failing_factory, make_worker
+from parallel_helpers import BatchWorker, failing_factory, make_worker
 
 from sbot_drake.parallel import PARENT_CHECK_PERIOD, TaskError, WorkerPool, default_workers
 
@@ -187,3 +188,20 @@ def _running(pid: int) -> bool:
             return stat.read().split(")")[-1].split()[0] != "Z"
     except FileNotFoundError:
         return False
+
+
+def test_map_chunked_deals_out_chunks_and_returns_items_in_order():
+    seeds = list(range(10))
+    expected = [float(np.random.default_rng(s).random()) for s in seeds]
+    with WorkerPool(BatchWorker, 1) as pool:  # serial: one chunk
+        calls = []
+        results = pool.map_chunked(seeds, progress=lambda done, total: calls.append((done, total)))
+        assert [r[0] for r in results] == seeds and [r[1] for r in results] == expected
+        assert {r[2] for r in results} == {10} and calls[0] == (0, 10) and calls[-1] == (10, 10)
+        sized = pool.map_chunked(seeds, chunk_size=3)
+        assert [r[2] for r in sized] == [2, 2, 3, 3, 3, 3, 3, 3, 2, 2]  # 4 chunks of at most 3
+        assert [r[1] for r in sized] == expected
+        assert [r[2] for r in pool.map_chunked(seeds, chunk_size=1)] == [1] * 10
+    with WorkerPool(BatchWorker, 2, backend="process") as pool:  # 2 workers x 4 chunks
+        results = pool.map_chunked(seeds)
+        assert [r[1] for r in results] == expected and max(r[2] for r in results) <= 2

@@ -31,7 +31,6 @@ from sbot_drake.parallel import WorkerPool
 
 PATH_EVERY = 5  # control steps between saved prey-path rows (0.5 s)
 TRANSPORT_SCENES = 1  # scenes per batched engine: planar trials are plant-bound, and a parked scene (a chunk's tail) still steps its plant; results do not depend on it
-CHUNKS_PER_WORKER = 4
 
 
 @dataclass(frozen=True)
@@ -99,7 +98,9 @@ def run_trials(config: TransportConfig, out_dir: str | Path | None = None, progr
     line that ran them). `progress(done, total)` as trials finish."""
     tasks = list(enumerate(config.seeds()))
     with WorkerPool(TransportWorker, config.workers, init_args=(config,), backend=backend, address=address) as pool:
-        results = pool.map_chunked(tasks, CHUNKS_PER_WORKER, progress=progress)
+        # Chunks as large as an engine's batch: with one scene, one trial per task, so
+        # progress is reported per trial and no scene idles at a chunk's end.
+        results = pool.map_chunked(tasks, progress=progress, chunk_size=TRANSPORT_SCENES)
     if out_dir is not None:
         write_trials(config, results, out_dir, command)
     return results
