@@ -185,3 +185,21 @@ def test_fig12_examples_take_decided_runs_only():
     examples = fig12_examples(report)
     assert examples["successful"].seed == 2 and examples["unsuccessful"].seed == 4
     assert fig12_examples(Report([run(5, "not post-evaluated", 0.3, 10)])) == {}
+
+
+def test_time_limit_stops_cleanly_after_a_generation_and_resume_finishes_the_run(tmp_path, capsys):
+    small = ["--seed", "4", "--population", "4", "--parents", "2", "--trials", "1", "--cycles", "20", "--backend",
+             "serial", "--scenes", "2"]
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    assert main(["evolve-ctrnn", *small, "--generations", "3", "--out", str(whole)]) == 0
+    # --runs 2 with no time to spare: run 4 stops after its first generation, run 5 never starts.
+    assert main(["evolve-ctrnn", *small, "--runs", "2", "--generations", "3", "--time-limit", "0", "--out", str(split)]) == 0
+    assert "stopped at the time limit after generation 1 of run 4" in capsys.readouterr().out
+    assert len((split / "run4" / "fitness.csv").read_text().splitlines()) == 2 and not (split / "run5").exists()
+    assert main(["evolve-ctrnn", *small, "--runs", "2", "--generations", "3", "--resume", "--out", str(split)]) == 0
+    assert (split / "run4" / "fitness.csv").read_text() == (whole / "fitness.csv").read_text()
+    assert main(["evolve-ctrnn", "--method", "cmaes", *small, "--generations", "2", "--time-limit", "0",
+                 "--out", str(tmp_path / "es")]) == 0
+    assert "after generation 1 of cmaes run 4" in capsys.readouterr().out
+    assert main(["evolve-ctrnn", *small, "--generations", "2", "--time-limit", "-1", "--out", str(tmp_path / "bad")]) == 2
+    assert "--time-limit" in capsys.readouterr().err

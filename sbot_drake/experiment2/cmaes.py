@@ -81,8 +81,9 @@ def _load_state(path: Path, settings: EvolutionSettings) -> dict:
 
 
 def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process", workers: int = 2, scenes: int = 16,
-                 address: str | None = None, resume: bool = False, log=print, command: str = "") -> dict:
-    """Run (or resume) one CMA-ES run into `out_dir`; returns the best network's provenance."""
+                 address: str | None = None, resume: bool = False, log=print, command: str = "", deadline=None) -> dict:
+    """Run (or resume) one CMA-ES run into `out_dir`; returns the best network's provenance.
+    With a `deadline` (evolve.Deadline) it may stop after any generation (checkpoint written)."""
     import cma
 
     out = Path(out_dir)
@@ -129,6 +130,8 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             log(f"cmaes run {settings.seed} generation {generation + 1}/{settings.generations}: best {fitness.max():.4f} "
                 f"mean {fitness.mean():.4f} (best ever {state['best']['fitness']:.4f}), "
                 f"{len(points) * settings.trials / wall:.1f} trials/s, {wall:.1f} s, ETA {eta / 3600:.1f} h")
+            if deadline is not None:
+                deadline.check(wall, f"generation {generation + 1} of cmaes run {settings.seed}")
     if state["generation"] < 0:
         raise CheckpointError(f"{out}: no generation evaluated")
     return _write_outputs(out, state, settings, command)

@@ -24,7 +24,7 @@ from sbot_drake.experiment1.commands import OptionError, _command_line, _positiv
 
 def _evolve_ctrnn(args) -> int:
     from sbot_drake.parallel import BACKENDS
-    from sbot_drake.experiment2.evolve import METHODS, EvolutionSettings, evolve_many, evolve_one
+    from sbot_drake.experiment2.evolve import METHODS, Deadline, EvolutionSettings, TimeLimitReached, evolve_many, evolve_one
     from sbot_drake.scenario import check_seed
 
     check_seed(args.seed, "--seed")
@@ -36,6 +36,8 @@ def _evolve_ctrnn(args) -> int:
         raise OptionError(f"--method: unknown method {args.method!r}; choose one of {', '.join(METHODS)}")
     if args.method == "ga" and args.population % args.parents:
         raise OptionError(f"--population ({args.population}) must be a multiple of --parents ({args.parents})")
+    if args.time_limit is not None and args.time_limit < 0:
+        raise OptionError(f"--time-limit must be >= 0 seconds, not {args.time_limit:g}")
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise OptionError(f"--out: {out} exists and is not a folder")
@@ -43,17 +45,20 @@ def _evolve_ctrnn(args) -> int:
                                  parents=args.parents if args.method == "ga" else 1, trials=args.trials, cycles=args.cycles)
     options = dict(backend=args.backend, workers=args.workers, scenes=args.scenes, address=args.address,
                    resume=args.resume, command=_command_line(), log=lambda line, **_: print(line, file=sys.stderr, flush=True),
-                   method=args.method)
+                   method=args.method, deadline=Deadline(args.time_limit))
     print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
           f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
-    if args.runs > 1:
-        evolve_many(settings, args.runs, out, **options)
-        print(out)
-    else:
-        result = evolve_one(settings, out, **options)
-        best = "best_genotype.json" if args.method == "ga" else "best_parameters.json"
-        print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
+    try:
+        if args.runs > 1:
+            evolve_many(settings, args.runs, out, **options)
+            print(out)
+        else:
+            result = evolve_one(settings, out, **options)
+            best = "best_genotype.json" if args.method == "ga" else "best_parameters.json"
+            print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
+    except TimeLimitReached as stop:
+        print(stop, flush=True)
     return 0
 
 
@@ -70,6 +75,9 @@ def add_commands(commands) -> None:
     evolve.add_argument("--out", required=True, metavar="DIR", help="run folder (with --runs: one run{seed}/ per run)")
     evolve.add_argument("--resume", action="store_true", help="continue the run(s) in --out from the last checkpoint")
     evolve.add_argument("--runs", type=int, default=1, metavar="R", help="independent runs, one after another (default 1)")
+    evolve.add_argument("--time-limit", type=float, metavar="S",
+                        help="wall seconds this command may run: it stops cleanly after the last generation that "
+                        "fits (checkpoint written; at least one), for sessions and batch jobs; continue with --resume")
     evolve.add_argument("--population", type=int, default=100, metavar="P")
     evolve.add_argument("--parents", type=int, default=20, metavar="M")
     evolve.add_argument("--trials", type=int, default=5, metavar="T")

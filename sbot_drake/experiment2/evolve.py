@@ -33,6 +33,23 @@ from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.experiment2.genotype import ENCODING
 
 
+class TimeLimitReached(Exception):
+    """An evolution stopped cleanly at its time limit, after a checkpointed generation."""
+
+
+class Deadline:
+    """A wall-clock budget (s) for an evolution command (`--time-limit`): `check(last)` after
+    each checkpointed generation raises TimeLimitReached when another generation as long as
+    the last one (`last`, s) would not end within it. At least one generation always runs."""
+
+    def __init__(self, seconds: float | None):
+        self.end = None if seconds is None else time.monotonic() + float(seconds)
+
+    def check(self, last_generation_s: float, where: str) -> None:
+        if self.end is not None and time.monotonic() + last_generation_s > self.end:
+            raise TimeLimitReached(f"stopped at the time limit after {where}; continue with --resume")
+
+
 @dataclass(frozen=True)
 class EvolutionSettings:
     """One run: the GA (paper's defaults) and the evaluation."""
@@ -76,8 +93,10 @@ def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> Non
 
 
 def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process", workers: int = 2, scenes: int = 16,
-                 address: str | None = None, resume: bool = False, log=print, command: str = "") -> dict:
-    """Run (or resume) one evolution into `out_dir`; returns the run's summary."""
+                 address: str | None = None, resume: bool = False, log=print, command: str = "",
+                 deadline: Deadline | None = None) -> dict:
+    """Run (or resume) one evolution into `out_dir`; returns the run's summary. With a
+    `deadline`, it may stop after any generation with TimeLimitReached (checkpoint written)."""
     out = Path(out_dir)
     config = settings.ga_config()
     _check_run_file(out, settings, resume)
@@ -119,6 +138,8 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
             log(f"run {settings.seed} generation {stats.generation + 1}/{settings.generations}: best {stats.best:.4f} "
                 f"mean {stats.mean:.4f} (best ever {stats.best_ever:.4f}), {rate:.1f} trials/s, "
                 f"{last['wall']:.1f} s, ETA {remaining / 3600:.1f} h", flush=True)
+            if deadline is not None:
+                deadline.check(last["wall"], f"generation {stats.generation + 1} of run {settings.seed}")
 
         ga = GeneticAlgorithm(ENCODING, config, evaluate)
         ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
