@@ -2,7 +2,7 @@
 
     sbot-drake simulate SCENARIO.yaml [--duration S] [--seed N] [--out DIR] [--html FILE]
                                       [--record traction,torques,...] [--no-noise]
-    sbot-drake diagram [SCENARIO] [--out DIR]
+    sbot-drake diagram [SCENARIO] [--out DIR] [--engines]
     sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation|evaluation-experiment1]
     sbot-drake models [--out DIR]
     sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
@@ -100,8 +100,14 @@ def _simulate(args) -> int:
 
 
 def _diagram(args) -> int:
-    from sbot_drake.graphviz import export_diagrams
+    from sbot_drake.graphviz import export_diagrams, export_engine_diagrams
 
+    if args.engines:
+        if args.scenario is not None:
+            raise UsageError("--engines draws the batched engines of both experiments; give no SCENARIO with it")
+        for path in export_engine_diagrams(args.out if args.out != str(DEFAULT_DIAGRAMS) else DEFAULT_DIAGRAMS / "engines"):
+            print(path)
+        return 0
     if args.scenario is None:
         if not DEFAULT_SCENARIO.exists():
             raise UsageError(f"no SCENARIO given, and the default {DEFAULT_SCENARIO} is not in this folder "
@@ -153,6 +159,8 @@ def build_parser() -> argparse.ArgumentParser:
     diagram.add_argument("scenario", nargs="?", default=None, metavar="SCENARIO",
                          help=f"scenario file (default: {DEFAULT_SCENARIO}, in a checkout of the repository)")
     diagram.add_argument("--out", default=str(DEFAULT_DIAGRAMS), metavar="DIR", help=f"output folder (default: {DEFAULT_DIAGRAMS}/)")
+    diagram.add_argument("--engines", action="store_true",
+                         help=f"draw the batched evaluation engines of both experiments instead (default --out {DEFAULT_DIAGRAMS}/engines/)")
     diagram.set_defaults(handler=_diagram)
 
     bench = commands.add_parser("bench", help="speed and memory benchmark (sbot_drake.bench)",

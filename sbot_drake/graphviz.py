@@ -12,7 +12,8 @@
                inputs node (right) so that the figure reads from sensing to driving. Filtering Drake's own drawing would keep every
                robot's ports on the plant (about 100 rows for six s-bots); this keeps the
                figure to what one s-bot reads and drives.
-and an .svg of each when Graphviz's `dot` is on the PATH.
+and an .svg of each when Graphviz's `dot` is on the PATH. `export_engine_diagrams` draws
+the two batched evaluation engines the same way (`sbot-drake diagram --engines`).
 """
 from __future__ import annotations
 
@@ -92,12 +93,32 @@ def _sorted_edges(text: str) -> str:
 def export_diagrams(scenario: Scenario, out_dir: str | Path) -> list[Path]:
     """Write world.dot and sbot0.dot (and their .svg when `dot` exists) into out_dir; returns the paths."""
     diagram = build_simulation(scenario).diagram
+    return _write(out_dir, {"world": _world_dot(diagram), "sbot0": sbot_cluster_dot(diagram, "sbot0")})
+
+
+ENGINE_SCENES = 2  # scenes drawn in the batched engines' figures (the structure repeats per scene)
+
+
+def export_engine_diagrams(out_dir: str | Path) -> list[Path]:
+    """Write the batched engines' diagrams with ENGINE_SCENES scenes: experiment1.dot
+    (experiment1/engine.py: per scene its plant, prey anchor and drives, one fleet/modular)
+    and experiment2.dot (experiment2/engine.py: per scene its plant, one fleet/ctrnn, one
+    demultiplexer of set-points), and their .svg when `dot` exists."""
+    from sbot_drake.experiment1.engine import BatchedArena
+    from sbot_drake.experiment1.setup import transport_scenario
+    from sbot_drake.experiment2.engine import BatchedCorridor
+
+    return _write(out_dir, {"experiment1": _world_dot(BatchedArena(transport_scenario(), ENGINE_SCENES).diagram),
+                            "experiment2": _world_dot(BatchedCorridor(ENGINE_SCENES).diagram)})
+
+
+def _world_dot(diagram) -> str:
+    return _sorted_edges(diagram.GetGraphvizString(max_depth=1, options={"plant/split": "I/O"}))
+
+
+def _write(out_dir: str | Path, texts: dict) -> list[Path]:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    texts = {
-        "world": _sorted_edges(diagram.GetGraphvizString(max_depth=1, options={"plant/split": "I/O"})),
-        "sbot0": sbot_cluster_dot(diagram, "sbot0"),
-    }
     written = []
     dot = shutil.which("dot")
     for stem, text in texts.items():

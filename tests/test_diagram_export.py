@@ -67,3 +67,14 @@ def test_committed_sbot_diagram_is_the_export(tmp_path, scenario_name, folder):
     root = Path(__file__).resolve().parent.parent
     export_diagrams(load_scenario(root / "experiments" / "scenarios" / scenario_name), tmp_path)
     assert (tmp_path / "sbot0.dot").read_text() == (root / "diagrams" / folder / "sbot0.dot").read_text()
+
+
+def test_batched_engines_are_exported(tmp_path):
+    from sbot_drake.graphviz import ENGINE_SCENES, export_engine_diagrams
+
+    export_engine_diagrams(tmp_path)
+    one, two = ((tmp_path / f"experiment{k}.dot").read_text() for k in (1, 2))
+    assert "name=fleet/modular" in one and "name=fleet/commands" in one and "name=scene1/prey/friction_setpoint" in one
+    assert "name=fleet/ctrnn" in two and "name=fleet/setpoints" in two
+    for text in (one, two):
+        assert all(f"name=scene{s}/plant" in text for s in range(ENGINE_SCENES))
