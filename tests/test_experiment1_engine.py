@@ -80,6 +80,12 @@ def test_scenarios_without_modular_controllers_are_refused():
         BatchedArena(scenario, scenes=1)
     with pytest.raises(ValueError, match="scenes"):
         BatchedArena(transport_scenario(), scenes=0)
+    engine = BatchedArena(transport_scenario(profile="fast", duration=1.0), scenes=1)
+    with pytest.raises(ValueError, match="15 weights, not 14"):
+        engine.run([ArenaTask(1, tuple(np.zeros(14)))])
+    with pytest.raises(ValueError, match="seed"):
+        engine.run([ArenaTask(-1)])
+    assert engine.run([ArenaTask(2)])[0].record.ok  # and the engine still works after refusing
 
 
 def test_3d_trial_equals_the_cluster():

@@ -36,7 +36,7 @@ from pydrake.systems.primitives import Demultiplexer
 from sbot_drake import params
 from sbot_drake.actuators.drive import add_drive
 from sbot_drake.actuators.gripper import Welds, copy_requests, idle_grippers
-from sbot_drake.controllers.assembly import ModuleState
+from sbot_drake.controllers.assembly import NUM_WEIGHTS, ModuleState
 from sbot_drake.controllers.weights import assembly_weights
 from sbot_drake.diagram import fix_prey
 from sbot_drake.experiment1.fleet import ModularFleet
@@ -162,7 +162,9 @@ class BatchedArena:
         check_seed(seed, "seed")
         duration = self.scenario.duration if task.duration is None else float(task.duration)
         check_duration(duration, "duration")
-        weights = self._weights if task.weights is None else np.asarray(task.weights, dtype=float)
+        weights = self._weights if task.weights is None else np.asarray(task.weights, dtype=float).reshape(-1)
+        if weights.size != NUM_WEIGHTS:
+            raise ValueError(f"a trial's assembly perceptron needs {NUM_WEIGHTS} weights, not {weights.size}")
         place_bodies(self.worlds[s], self.context, draw_placement(self.scenario, np.random.default_rng(seed)).poses)
         self.fleet.set_scene(self.fleet_context, s, weights, seed, self.scenario.noise)
         return _Slot(s, task, duration, time.perf_counter())
