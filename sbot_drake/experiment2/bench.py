@@ -7,7 +7,7 @@ unless the case says wall):
   a_bare_plant      the same K scenes' plants alone, fixed servo set-points (the baseline)
   b_single          one trial alone (K = 1): real-time factor
   c_generation      one Experiment 2 generation (population x 5 trials x 60 s), wall time,
-                    with 1 and 2 process workers (--quick: 20 genotypes)
+                    with 1 and 2 process workers (--quick: 10 genotypes)
   d_transport_30    Experiment 1's 30 trials (planar, 6 s-bots + prey) with 2 workers, wall,
                     on the per-s-bot cluster and on the batched engine (experiment1/engine.py)
   d_assembly_generation  one evolve-assembly generation (fast; 30 genotypes x 3 trials of
@@ -20,6 +20,7 @@ import time
 
 import numpy as np
 
+from sbot_drake import params
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import ENCODING, decode_genotype
 
@@ -186,7 +187,7 @@ def experiment1(quick: bool = False) -> list[dict]:
     from sbot_drake.experiment1.setup import transport_scenario
 
     rows = []
-    config = TransportConfig(trials=4 if quick else 30, seed=1, workers=2)
+    config = TransportConfig(trials=2 if quick else 30, seed=1, workers=2, duration=10.0 if quick else params.LIFESPAN)
     transport = [(k, seed, None) for k, seed in enumerate(config.seeds())]
     prints = {}
     for engine in ("cluster", "batched"):
@@ -194,10 +195,10 @@ def experiment1(quick: bool = False) -> list[dict]:
         rows.append(row)
     rows[-1]["same_trials_as_cluster"] = prints["cluster"] == prints["batched"]
     rng = np.random.default_rng(7)
-    genotypes = [ASSEMBLY_ENCODING.decode(ASSEMBLY_ENCODING.random(rng)) for _ in range(6 if quick else 30)]
+    genotypes = [ASSEMBLY_ENCODING.decode(ASSEMBLY_ENCODING.random(rng)) for _ in range(4 if quick else 30)]
     seeds = trial_seeds(1, 0, 3)
     scenario = transport_scenario("hold", weights=np.zeros(15), profile=EVOLUTION_PROFILE,
-                                  duration=10.0 if quick else EVOLUTION_DURATION, robots=EVOLUTION_ROBOTS)
+                                  duration=5.0 if quick else EVOLUTION_DURATION, robots=EVOLUTION_ROBOTS)
     assembly = [(k, seed, np.asarray(w, dtype=float)) for k, w in enumerate(genotypes) for seed in seeds]
     for engine in ("cluster", "batched"):
         row, prints[engine] = _experiment1_case("d_assembly_generation", scenario, assembly, 1, engine, False, EVALUATION_SCENES,
