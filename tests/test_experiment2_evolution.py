@@ -164,6 +164,18 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     text = (out / "report.md").read_text()
     assert "| successful runs | 2 of 10 |" in text and "GA and CMA-ES" in text
     assert (out / "fig12_runs.png").stat().st_size > 1000
+    # Two post-evaluations of one run: the one of its latest genotype is reported,
+    # whichever folder name sorts last.
+    generation = runs["ga", 5]["post"]["generation"]
+    for name, offset in (("a_later", 1), ("z_earlier", -1)):
+        copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
+        copy["provenance"]["generation"] = generation + offset
+        copy["profiles"]["fast"]["trials"] = 50 + offset
+        (tmp_path / "post" / name).mkdir()
+        (tmp_path / "post" / name / "results.json").write_text(json.dumps(copy))
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    again = {run["seed"]: run for run in json.loads((out / "report.json").read_text())["runs"]}
+    assert again[5]["post"]["generation"] == generation + 1 and again[5]["post"]["profiles"]["fast"]["trials"] == 51
     capsys.readouterr()
     (tmp_path / "ga" / "run6" / "run.json").write_text("{broken")
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2

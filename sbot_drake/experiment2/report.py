@@ -7,7 +7,8 @@ simulated here:
 - a run folder (`run{seed}/`, either method): `run.json` (method, settings), `fitness.csv`
   (best, mean, worst per finished generation);
 - a post-evaluation folder: `results.json`, whose "genotype" names the run folder (or the
-  genotype file inside it) it evaluated, with the generation it came from.
+  genotype file inside it) it evaluated, with the generation it came from; a run
+  post-evaluated more than once is joined with the post-evaluation of its latest genotype.
 
 A run counts as successful when its post-evaluation in `fast` on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
@@ -144,8 +145,9 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
         for results_path in sorted(post_dir.glob("*/results.json")):
             results = _read_json(results_path)
             run = by_folder.get(_post_run_folder(results, results_path))
-            if run is None:
-                continue
+            generation = results.get("provenance", {}).get("generation")
+            if run is None or (run.post is not None and (generation is None or (run.post["generation"] or -1) > generation)):
+                continue  # not one of these runs, or an older genotype of a run post-evaluated later too
             run.post = {
                 "folder": str(results_path.parent),
                 "generation": results.get("provenance", {}).get("generation"),
