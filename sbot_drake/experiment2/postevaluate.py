@@ -12,7 +12,8 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
                         cycles: distance to the bulbs and strength per s-bot, entries into
                         low (empty) and high (filled) areas marked, and whether it disassembles
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
-    network.json        the 225 parameters evaluated (the replays' scenarios read it)
+    network.json        the 225 parameters evaluated (report-ctrnn compares it with the run's best;
+                        the replays' scenarios read it)
 (a) runs in the batched engine for `fast` (the evolution's profile) and in the per-s-bot
 cluster for `planar` and `3d` (transfer, Sec. 8 of the issue); (b)-(d) in the cluster, fast.
 Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
@@ -177,13 +178,13 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     c = cluster.run(parameters, fig13_seed, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
     _plot_traces(c, out / "fig15.png", f"Fig. 15 ({origin}): high, low, high, low areas", True)
     results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "disassembles": _disassembles(c, FIG14_ZONES), "c_end": c.c}
+    from sbot_drake.experiment2.cmaes import save_parameters
+
+    genotype_file = out / "network.json"
+    save_parameters(genotype_file, parameters, provenance)  # what was evaluated, replays or not
     if replays:
         from sbot_drake.replay import write_replay
 
-        from sbot_drake.experiment2.cmaes import save_parameters
-
-        genotype_file = out / "network.json"
-        save_parameters(genotype_file, parameters, provenance)
         log("(d) replays")
         for name, cycles, zones in (("fig13", FIG13_CYCLES, corridor.draw_trial(fig13_seed).zones()),
                                     ("fig15", FIG15_CYCLES, FIG14_ZONES)):

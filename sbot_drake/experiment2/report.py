@@ -110,6 +110,29 @@ def _post_run_folder(results: dict, results_path: Path) -> Path:
     return (genotype if genotype.is_dir() else genotype.parent).resolve()
 
 
+def _post_label(post: dict | None) -> str:
+    """'no', or 'yes (G)' with whether that is still the run's best network."""
+    if not post:
+        return "no"
+    note = {True: "; the run's current best", False: "; an earlier best"}.get(post.get("current"), "")
+    return f"yes ({post['generation']}{note})"
+
+
+def _same_network(network_path: Path, run_folder: Path):
+    """Whether the post-evaluated network (its network.json) is the run's current best
+    (its best genotype or parameters file, genotype.load_network): the GA's elites keep
+    their genotype, so a later best-ever score is often the same network re-scored on new
+    trials. None if either cannot be read."""
+    from sbot_drake.experiment2.genotype import load_network
+
+    try:
+        current = load_network(run_folder)[0]
+        evaluated = _read_json(network_path)["parameters"]
+    except (OSError, ValueError, KeyError, ReportError):
+        return None
+    return bool(np.array_equal(np.asarray(current, dtype=float), np.asarray(evaluated, dtype=float)))
+
+
 def verdict(post: dict) -> str:
     """'successful', 'unsuccessful', 'provisional: ...' from a post-evaluation's fast profile."""
     fast = post["profiles"].get("fast")
@@ -156,6 +179,7 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                              for name, p in results["profiles"].items()},
                 "fig13_phases": results.get("fig13", {}).get("phases"),
                 "disassembles": results.get("fig15", {}).get("disassembles"),
+                "current": _same_network(results_path.parent / "network.json", Path(run.folder)),
             }
             run.verdict = verdict(run.post)
     return report, histories
@@ -199,7 +223,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         lines.append(
             f"| {run.method} | {run.seed} | {run.generations_done} / {run.generations_planned} | "
             f"{run.best_ever:.3f} ({run.best_ever_generation}) | {run.last_best:.3f} | {run.last_mean:.4f} | "
-            f"{'yes (' + str(run.post['generation']) + ')' if run.post else 'no'} | "
+            f"{_post_label(run.post)} | "
             f"{_fmt(fast.get('mean_fitness'))} | {_percent(fast.get('success_rate'))} | {run.verdict} |")
     lines += [""]
     for method in ("ga", "cmaes"):
