@@ -11,7 +11,7 @@ the same functions in the same order, so a trial's record equals `trial.TrialRun
 for the same scenario and seed, bit for bit (tested; the wall time aside).
 
 Each control instant, as the trial runner does: the fleet decides for the scenes in flight
-(`ModularFleet.decide`, a forced update); the engine records each scene's row, checks it
+(its forced update, through forced.update_together); the engine records each scene's row, checks it
 for divergence and for its stop condition, ends and refills the scenes whose trials are
 over (a refilled scene decides at the same instant, so every trial starts at its own t = 0
 with no idle step), copies the grippers' weld requests and the turrets' modes into the

@@ -4,15 +4,16 @@ ten systems per robot: sensors, the modular controller (Algorithms I and II), gr
 turret.
 
 Per scene s and control instant t_k (its own trial clock, k = the scene's step), one
-forced unrestricted update (`decide`, triggered by the engine as the trial runner triggers
-the cluster's) does, in the cluster's order:
+forced unrestricted update (triggered by the engine through forced.update_together, as the
+trial runner triggers the cluster's, for the scenes `set_deciding` names) does, in the
+cluster's order:
   1. the scene snapshot from the plant state at t_k and the LED colours of the commands in
      force (scene_snapshot.SceneReader, noise drawn from (trial seed, k));
   2. for the robots that need them, once per scene, the camera (kernels/vision.camera),
      the A.1 feature extraction (kernels/vision.features), the IR ring
-     (kernels/vision.proximity), the light barrier, and per robot in transport the motor
-     readings from the plant's net actuation (sensors/torque.torque_readings) and the
-     turret encoder;
+     (kernels/vision.proximity), the light barrier, the turret encoder and, per robot
+     whose Algorithm II reads them (transport.reads_torques), the motor readings from the
+     plant's net actuation (sensors/torque.torque_readings);
   3. per robot `modular_step` (Algorithm I or II on its ModuleState), the commands;
   4. per robot the gripper's decision on the new commands (next_gripper_state) and the
      turret's mode (free when commanded free).
