@@ -24,7 +24,7 @@ State (robot index r = s N + i first): "commands" (R x 7, the output port, throu
 demultiplexer into each s-bot's C++ drive, actuators/drive.py), "module" (R x STATE_SIZE),
 "gripper" (R x 2 [status, target]), "free" (R), "steps" (S). Numeric parameters:
 "weights" (S x 15: each scene's perceptron) and "trials" (S x 3: noise seed, noise on,
-deciding at the next `decide`).
+deciding at the next forced update).
 
 The same functions as the cluster's systems compute every number, in the same order, so a
 trial gives the same record here as in `trial.TrialRunner` (tested, bit for bit).
@@ -111,7 +111,7 @@ class ModularFleet(LeafSystem):
         _set(state.get_mutable_vector(self.steps), slice(s, s + 1), 0.0)
 
     def set_deciding(self, context, scenes) -> None:
-        """The scenes the next `decide` updates (the others keep their state)."""
+        """The scenes the next forced update decides for (the others keep their state)."""
         trials = context.get_numeric_parameter(self.trials).value().reshape(self.scenes, 3).copy()
         trials[:, DECIDING] = 0.0
         trials[list(scenes), DECIDING] = 1.0
