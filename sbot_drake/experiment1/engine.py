@@ -106,7 +106,8 @@ class BatchedArena:
             self.worlds.append(world)
             self.anchors.append(fix_prey(builder, world, prefix=f"scene{s}/"))
         self.n = n = self.worlds[0].num_robots
-        self.fleet = builder.AddSystem(ModularFleet(self.worlds, assembly_weights(spec.weights), spec.start_rule,
+        self._weights = assembly_weights(spec.weights)  # the scenario's: every task without its own
+        self.fleet = builder.AddSystem(ModularFleet(self.worlds, self._weights, spec.start_rule,
                                                     scenario.disabled_robots))
         self.fleet.set_name("fleet/modular")
         demux = builder.AddSystem(Demultiplexer(scenes * n * NUM_COMMANDS, NUM_COMMANDS))
@@ -132,7 +133,6 @@ class BatchedArena:
         self.welds = [Welds(world) for world in self.worlds]
         self.divergence = [DivergenceCheck(world) for world in self.worlds]
         self._quaternions = quaternion_rows(self.worlds[0].plant)
-        self._weights = assembly_weights(spec.weights)
         self._steps_per_control = int(round(params.CONTROL_PERIOD / scenario.time_step))
         self._applied = [[NO_TARGET] * n for _ in range(scenes)]
         self._free = np.zeros((scenes, n), dtype=bool)
