@@ -130,3 +130,23 @@ def watch_peak_speeds(runner: TrialRunner, after: float = 0.0) -> np.ndarray:
 
     runner.simulator.set_monitor(monitor)
     return peaks
+
+
+class FailingSimulator:
+    """Stands in front of an engine's Simulator and makes `AdvanceTo` raise RuntimeError
+    (as Drake does when a solver fails) at its calls numbered in `fail_at` (counted from 1
+    over the whole test); everything else goes to the real simulator."""
+
+    def __init__(self, simulator, fail_at):
+        self._simulator = simulator
+        self._fail_at = set(fail_at)
+        self.calls = 0
+
+    def AdvanceTo(self, t):
+        self.calls += 1
+        if self.calls in self._fail_at:
+            raise RuntimeError("solver failed (injected by the test)")
+        return self._simulator.AdvanceTo(t)
+
+    def __getattr__(self, name):
+        return getattr(self._simulator, name)

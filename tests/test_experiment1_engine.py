@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import FailingSimulator
 
 from sbot_drake.experiment1.engine import ArenaTask, BatchedArena
 from sbot_drake.experiment1.setup import prey_in_target_zone, transport_scenario
@@ -94,3 +95,26 @@ def test_3d_trial_equals_the_cluster():
     expected = TrialRunner(scenario).run(seed=11)
     outcome = BatchedArena(scenario, scenes=1).run([ArenaTask(11)])[0]
     assert_same_record(expected, outcome.record)
+
+
+def test_a_solver_failure_reruns_the_trials_alone_and_names_the_one_that_failed(monkeypatch):
+    scenario = transport_scenario("hold", weights=np.zeros(15), profile="fast", duration=2.0, robots=3)
+    engine = BatchedArena(scenario, scenes=2)
+    tasks = [ArenaTask(200 + k, label=k) for k in range(3)]
+    expected = engine.run(tasks)
+    # The solver fails once with two trials in flight and one pending: each in-flight trial
+    # is rerun alone, the pending one after them, and all three records come out as before.
+    real = engine.simulator
+    monkeypatch.setattr(engine, "simulator", FailingSimulator(real, fail_at={4}))
+    calls = []
+    outcomes = engine.run(tasks, progress=lambda done, total: calls.append((done, total)))
+    assert [o.label for o in outcomes] == [0, 1, 2]
+    for before, after in zip(expected, outcomes):
+        assert_same_record(before.record, after.record)
+    assert calls[-1] == (3, 3)
+    # With one trial left the failure is that trial's: its record ends "diverged" there.
+    monkeypatch.setattr(engine, "simulator", FailingSimulator(real, fail_at={3}))
+    alone = engine.run([tasks[1]])[0]
+    assert (alone.record.status, alone.label) == ("diverged", 1)
+    assert alone.record.failure.startswith("solver failed at t=0.20 s: solver failed (injected")
+    assert len(alone.record.times) == 3

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import FailingSimulator
 
 from sbot_drake import params
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
@@ -106,3 +107,25 @@ def test_loudspeaker_heard_by_the_others(engine):
     inputs = outcome.trace["inputs"]
     assert inputs[0, 0, 4:7].max() <= params.NOISE_FRACTION  # nothing sounded before cycle 0
     assert inputs[2, 0, 4] > 0.5  # robot 0's front microphone hears robot 1 ahead
+
+
+def test_a_solver_failure_reruns_the_trials_alone_and_names_the_one_that_failed(engine, monkeypatch):
+    rng = np.random.default_rng(12)
+    tasks = [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=60 + k, cycles=20, label=k) for k in range(4)]
+    expected = engine.run(tasks)
+    # The solver fails once with three trials in flight and one pending: each in-flight
+    # trial is rerun alone and the pending one after them, and all four come out as before.
+    real = engine.simulator
+    monkeypatch.setattr(engine, "simulator", FailingSimulator(real, fail_at={5}))
+    calls = []
+    outcomes = engine.run(tasks, progress=lambda done, total: calls.append((done, total)))
+    assert [o.label for o in outcomes] == [0, 1, 2, 3]
+    for before, after in zip(expected, outcomes):
+        assert (after.status, after.fitness) == ("ok", before.fitness)
+        np.testing.assert_array_equal(after.x_f, before.x_f)
+    assert calls[-1] == (4, 4)
+    # With one trial left the failure is that trial's: it ends diverged with fitness 0.
+    monkeypatch.setattr(engine, "simulator", FailingSimulator(real, fail_at={3}))
+    alone = engine.run([tasks[1]])[0]
+    assert (alone.status, alone.fitness, alone.label) == ("diverged", 0.0, 1)
+    assert alone.failure.startswith("solver failed: solver failed (injected")

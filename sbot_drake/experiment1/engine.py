@@ -24,7 +24,6 @@ find the one that failed, whose record ends "diverged" as the trial runner's wou
 from __future__ import annotations
 
 import time
-from collections import deque
 from dataclasses import dataclass
 from typing import Callable
 
@@ -43,6 +42,7 @@ from sbot_drake.experiment1.fleet import ModularFleet
 from sbot_drake.forced import update_together
 from sbot_drake.scenario import Modular, Scenario, check_duration, check_seed, draw_placement
 from sbot_drake.signals import NO_TARGET, NUM_COMMANDS, GripperStatus
+from sbot_drake.task_stream import TaskStream
 from sbot_drake.trial import DivergenceCheck, TrialRecord, normalise_quaternions, prey_pose, quaternion_rows
 from sbot_drake.world import add_world, place_bodies, prepare_context
 
@@ -235,22 +235,15 @@ class BatchedArena:
     # --- running -----------------------------------------------------------------------
     def run(self, tasks: list[ArenaTask], progress=None) -> list[ArenaOutcome]:
         """Run every task; outcomes in task order. `progress(done, total)` after each trial."""
-        tasks = list(tasks)
-        outcomes: list[ArenaOutcome | None] = [None] * len(tasks)
-        pending = deque(range(len(tasks)))
+        stream = TaskStream(tasks, self.K, progress)
         self.context.SetTimeStateAndParametersFrom(self.template)
         for welds in self.welds:
             welds.reset()
         self._applied = [[NO_TARGET] * self.n for _ in range(self.K)]
         self._free[:] = False
-        slots: list[_Slot | None] = [None] * self.K
-        owner: list[int | None] = [None] * self.K
-        for s in range(self.K):
-            index = pending.popleft() if pending else None
-            slots[s] = self._load(s, None if index is None else tasks[index])
-            owner[s] = index
+        slots: list[_Slot | None] = [self._load(s, stream.next_task(s)) for s in range(self.K)]
         self.simulator.Initialize()
-        j, done = 0, 0
+        j = 0
         while any(slot is not None for slot in slots):
             deciding = [s for s, slot in enumerate(slots) if slot is not None]
             decided = {}
@@ -269,13 +262,8 @@ class BatchedArena:
                         decided[s] = before
                         continue
                     failure = status.partition(": ")[2]
-                    outcomes[owner[s]] = self._finish(slot, "diverged" if failure else "ok", failure)
-                    done += 1
-                    if progress is not None:
-                        progress(done, len(tasks))
-                    index = pending.popleft() if pending else None
-                    slots[s] = self._load(s, None if index is None else tasks[index])
-                    owner[s] = index
+                    stream.finish(s, self._finish(slot, "diverged" if failure else "ok", failure))
+                    slots[s] = self._load(s, stream.next_task(s))
                     if slots[s] is not None:
                         refilled.append(s)
                 deciding = refilled
@@ -287,24 +275,19 @@ class BatchedArena:
             try:
                 self.simulator.AdvanceTo((j + 1) * self._steps_per_control * self.scenario.time_step)
             except RuntimeError as error:
-                return self._after_solver_failure(tasks, outcomes, slots, owner, pending, str(error), progress)
+                return self._after_solver_failure(stream, slots, str(error))
             j += 1
             self.cycles_run += len(decided)
-        return outcomes
+        return stream.outcomes
 
-    def _after_solver_failure(self, tasks, outcomes, slots, owner, pending, message, progress):
-        """The solver failed with several trials in flight: rerun each alone to find which."""
-        in_flight = [s for s, index in enumerate(owner) if index is not None]
-        if len(in_flight) == 1 and not pending:
-            s = in_flight[0]
-            slot = slots[s]
-            failure = f"solver failed at t={slot.times[-1]:.2f} s: {message}"
-            grippers = self.fleet.read_state(self.fleet_context)["gripper"][s * self.n:(s + 1) * self.n]
-            outcomes[owner[s]] = self._finish(slot, "diverged", failure, grippers)
-            return outcomes
-        for s in in_flight:
-            outcomes[owner[s]] = self.run([tasks[owner[s]]])[0]
-        rest = list(pending)
-        for index, outcome in zip(rest, self.run([tasks[k] for k in rest]) if rest else []):
-            outcomes[index] = outcome
-        return outcomes
+    def _after_solver_failure(self, stream: TaskStream, slots: list, message: str) -> list[ArenaOutcome]:
+        """The solver failed: the sole trial in flight ends "diverged"; with several, each is
+        rerun alone to find which."""
+        s = stream.sole_trial()
+        if s is None:
+            return stream.rerun_alone(self.run)
+        slot = slots[s]
+        failure = f"solver failed at t={slot.times[-1]:.2f} s: {message}"
+        grippers = self.fleet.read_state(self.fleet_context)["gripper"][s * self.n:(s + 1) * self.n]
+        stream.finish(s, self._finish(slot, "diverged", failure, grippers))
+        return stream.outcomes

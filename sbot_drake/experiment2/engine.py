@@ -23,7 +23,6 @@ if the solver fails, the trials in flight are rerun one at a time to find the cu
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,6 +36,7 @@ from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.fitness import phototaxis, trial_fitness
 from sbot_drake.experiment2.fleet import DESIRED, CtrnnFleet, neutral_genotype
 from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
+from sbot_drake.task_stream import TaskStream
 from sbot_drake.world import add_world, place_bodies, prepare_context
 
 PENETRATION_CHECK_CYCLES = 10
@@ -258,24 +258,16 @@ class BatchedCorridor:
     # --- running -----------------------------------------------------------------------
     def run(self, tasks: list[TrialTask], progress=None) -> list[TrialOutcome]:
         """Run every task; outcomes in task order. `progress(done, total)` after each trial."""
-        tasks = list(tasks)
-        outcomes: list[TrialOutcome | None] = [None] * len(tasks)
-        pending = deque(range(len(tasks)))
+        stream = TaskStream(tasks, self.K, progress)
         self.context.SetTimeStateAndParametersFrom(self.template)
         for welds in self.welds:
             welds.reset()
         self._applied[:] = NO_TARGET
         self._free[:] = False
-        slots: list[_Slot | None] = [None] * self.K
-        owner = [None] * self.K
-        for s in range(self.K):
-            index = pending.popleft() if pending else None
-            slots[s] = self._load(s, None if index is None else tasks[index])
-            owner[s] = index
+        slots: list[_Slot | None] = [self._load(s, stream.next_task(s)) for s in range(self.K)]
         self.simulator.Initialize()
         period = params.CONTROL_PERIOD
         j = 0
-        done = 0
         while any(slot is not None for slot in slots):
             cycle = self.fleet.cycle(self.fleet_context)
             state = self.fleet.read_state(self.fleet_context)  # once per cycle; a refill changes only its scene
@@ -291,13 +283,8 @@ class BatchedCorridor:
                 if slot.trace is not None and not failure:
                     self._record(slot, cycle, state)
                 if final or failure:
-                    outcomes[owner[s]] = self._finish(slot, cycle, failure)
-                    done += 1
-                    if progress is not None:
-                        progress(done, len(tasks))
-                    index = pending.popleft() if pending else None
-                    slots[s] = self._load(s, None if index is None else tasks[index])
-                    owner[s] = index
+                    stream.finish(s, self._finish(slot, cycle, failure))
+                    slots[s] = self._load(s, stream.next_task(s))
                     refilled = True
             active = [slot for slot in slots if slot is not None]
             if not active:
@@ -308,25 +295,20 @@ class BatchedCorridor:
             try:
                 self.simulator.AdvanceTo((j + 0.5) * period)
             except RuntimeError as error:
-                return self._after_solver_failure(tasks, outcomes, owner, pending, str(error), progress)
+                return self._after_solver_failure(stream, str(error))
             j += 1
             self.cycles_run += len(active)
-        return outcomes
+        return stream.outcomes
 
-    def _after_solver_failure(self, tasks, outcomes, owner, pending, message, progress):
-        """The solver failed with several trials in flight: rerun each alone to find which."""
-        in_flight = [index for index in owner if index is not None]
-        if len(in_flight) == 1 and not pending:
-            index = in_flight[0]
-            task = tasks[index]
-            setup = corridor.draw_trial(task.seed, self.n)
-            nan = np.full(self.n, math.nan)
-            outcomes[index] = TrialOutcome(task.seed, task.label, 0.0, nan, nan, 0, setup.poses[:, 0], nan, setup.x_gamma,
-                                           "diverged", f"solver failed: {message.splitlines()[0] if message else ''}")
-            return outcomes
-        for index in in_flight:
-            outcomes[index] = self.run([tasks[index]])[0]
-        rest = list(pending)
-        for index, outcome in zip(rest, self.run([tasks[k] for k in rest]) if rest else []):
-            outcomes[index] = outcome
-        return outcomes
+    def _after_solver_failure(self, stream: TaskStream, message: str) -> list[TrialOutcome]:
+        """The solver failed: the sole trial in flight ends "diverged" (fitness 0); with
+        several, each is rerun alone to find which."""
+        s = stream.sole_trial()
+        if s is None:
+            return stream.rerun_alone(self.run)
+        task = stream.task_of(s)
+        setup = corridor.draw_trial(task.seed, self.n)
+        nan = np.full(self.n, math.nan)
+        stream.finish(s, TrialOutcome(task.seed, task.label, 0.0, nan, nan, 0, setup.poses[:, 0], nan, setup.x_gamma,
+                                      "diverged", f"solver failed: {message.splitlines()[0] if message else ''}"))
+        return stream.outcomes
