@@ -2,6 +2,8 @@
 from __future__ import annotations
 
 import json
+import os
+import stat
 
 import numpy as np
 import pytest
@@ -22,7 +24,7 @@ from sbot_drake.evolution import (
     trial_seeds,
     write_fitness_csv,
 )
-from sbot_drake.evolution.checkpoint import save_checkpoint
+from sbot_drake.evolution.checkpoint import atomic_write_text, save_checkpoint
 
 TOY = Encoding([ParamSpec.linear("x", 4, -1.0, 3.0, bits=6),
                 ParamSpec.exponential("tau", 2, 0.1, 10.0, bits=4)])
@@ -259,6 +261,23 @@ def test_checkpoint_is_written_atomically(tmp_path, checkpoint):
                     state.generation, state.population, state.fitness, state.history)
     assert [p.name for p in tmp_path.iterdir()] == [checkpoint.name]  # no temp file left
     assert load_checkpoint(checkpoint).fitness == state.fitness
+
+
+
+def test_atomic_writes_get_ordinary_file_permissions(tmp_path):
+    # mkstemp makes owner-only files; results and checkpoints must stay readable like any
+    # other file the command writes (0666 less the umask, or the replaced file's mode).
+    umask = os.umask(0o022)
+    try:
+        fresh = atomic_write_text(tmp_path / "fresh.json", "{}")
+        assert stat.S_IMODE(fresh.stat().st_mode) == 0o644
+        kept = tmp_path / "kept.json"
+        kept.write_text("old")
+        kept.chmod(0o640)
+        atomic_write_text(kept, "new")
+        assert stat.S_IMODE(kept.stat().st_mode) == 0o640 and kept.read_text() == "new"
+    finally:
+        os.umask(umask)
 
 
 # -- genotype files ------------------------------------------------------------------------
