@@ -141,6 +141,10 @@ def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
     assert main(["postevaluate-ctrnn", str(tmp_path / "whole"), "--out", str(tmp_path / "post"), "--trials", "2",
                  "--no-replays"]) == 0
     assert json.loads((tmp_path / "post" / "results.json").read_text())["provenance"]["method"] == "cmaes"
+    from sbot_drake.experiment2.selection import candidates
+
+    offered = candidates(tmp_path / "whole")  # CMA-ES: the best-ever point and the distribution's mean
+    assert [c.label for c in offered] == ["best ever", "distribution mean after generation 3"]
 
 
 def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
@@ -217,3 +221,51 @@ def test_time_limit_stops_cleanly_after_a_generation_and_resume_finishes_the_run
     assert "after generation 1 of cmaes run 4" in capsys.readouterr().out
     assert main(["evolve-ctrnn", *small, "--generations", "2", "--time-limit", "-1", "--out", str(tmp_path / "bad")]) == 2
     assert "--time-limit" in capsys.readouterr().err
+
+
+def test_select_screens_the_best_ever_and_the_latest_elites_on_their_own_trials(tmp_path, capsys):
+    from sbot_drake.evolution.checkpoint import load_checkpoint
+    from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
+    from sbot_drake.experiment2.genotype import decode_genotype, load_network
+    from sbot_drake.experiment2.postevaluate import fresh_seeds
+    from sbot_drake.experiment2.selection import candidates, screening_seeds, select
+
+    run = tmp_path / "ga" / "run7"
+    assert main(["evolve-ctrnn", "--seed", "7", "--generations", "2", "--population", "6", "--parents", "3",
+                 "--trials", "1", "--cycles", "20", "--backend", "serial", "--scenes", "3", "--out", str(run)]) == 0
+    state = load_checkpoint(run / "checkpoint.json")
+    offered = candidates(run)
+    assert offered[0].label == "best ever"
+    np.testing.assert_array_equal(offered[0].parameters, load_network(run)[0])
+    # the latest generation's best 3 by their scores, the best-ever one not repeated
+    top = [decode_genotype(state.population[k]).flat() for k in np.argsort(-np.asarray(state.fitness), kind="stable")[:3]]
+    assert 2 <= len(offered) <= 4 and all(any(np.array_equal(c.parameters, t) for t in top) for c in offered[1:])
+    assert all(c.label.endswith(f"of generation {state.generation}") for c in offered[1:])
+    assert len({c.parameters.tobytes() for c in offered}) == len(offered)
+    assert not set(screening_seeds(0, 20)) & set(fresh_seeds(0, 100))  # independent of the verdict's trials
+
+    pick, rows = select(run, trials=2, backend="serial", workers=1, log=lambda line: None)
+    assert len(rows) == len(offered) and sum(bool(r.get("chosen")) for r in rows) == 1
+    chosen = next(r for r in rows if r.get("chosen"))
+    assert chosen["screen_mean"] == max(r["screen_mean"] for r in rows) and chosen["candidate"] == pick.label
+    engine = BatchedCorridor(scenes=2)  # the screening's number, recomputed on its own
+    alone = engine.run([TrialTask(pick.parameters, s) for s in screening_seeds(0, 2)])
+    assert chosen["screen_mean"] == np.mean([o.fitness for o in alone])
+
+    post = tmp_path / "post" / "run7"
+    assert main(["postevaluate-ctrnn", str(run), "--select", "2", "--out", str(post), "--trials", "2", "--no-replays"]) == 0
+    results = json.loads((post / "results.json").read_text())
+    assert results["selection"] == {"trials": 2, "candidates": len(rows), "chosen": pick.label}
+    assert results["provenance"]["candidate"] == pick.label and "screening" in results["provenance"]["selected_by"]
+    assert json.loads((post / "network.json").read_text())["parameters"] == [float(v) for v in pick.parameters]
+    assert len((post / "selection.csv").read_text().splitlines()) == len(rows) + 1
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(tmp_path / "report")]) == 0
+    assert "chosen on screening trials" in (tmp_path / "report" / "report.md").read_text()
+    capsys.readouterr()
+    assert main(["postevaluate-ctrnn", str(run / "best_genotype.json"), "--select", "2", "--out", str(tmp_path / "p2")]) == 2
+    assert "needs a run folder" in capsys.readouterr().err
+    assert main(["postevaluate-ctrnn", str(run), "--select", "-1", "--out", str(tmp_path / "p3")]) == 2
+    assert "--select" in capsys.readouterr().err and not (tmp_path / "p2").exists() and not (tmp_path / "p3").exists()
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(Exception, match="empty"):
+        candidates(tmp_path / "empty")

@@ -5,7 +5,7 @@
                             [--resume] [--runs R] [--population 100 --parents 20
                             --trials 5 --cycles 600]
 
-    sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N]
+    sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N]
                                   [--profiles fast,planar,3d] [--workers K] [--no-replays] [--force]
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
@@ -102,12 +102,16 @@ def _postevaluate(args) -> int:
         raise OptionError(f"--profiles: unknown profile(s) {unknown}; choose from {', '.join(PROFILES)}")
     if not Path(args.genotype).exists():
         raise OptionError(f"GENOTYPE: {args.genotype} does not exist")
+    if args.select < 0:
+        raise OptionError(f"--select: {args.select} is negative; give a number of screening trials, or 0 for none")
+    if args.select and not Path(args.genotype).is_dir():
+        raise OptionError(f"--select: needs a run folder to take candidates from; {args.genotype} is a file")
     out = Path(args.out)
     if (out / "results.json").exists() and not args.force:
         raise OptionError(f"--out: {out / 'results.json'} exists; choose another folder or pass --force")
     results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
                            replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
-                           command=_command_line(), workers=args.workers)
+                           command=_command_line(), workers=args.workers, select=args.select)
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
@@ -127,6 +131,10 @@ def add_postevaluate_command(commands) -> None:
                       help="comma-separated profiles for the fresh trials: fast (default), planar, 3d (transfer)")
     post.add_argument("--workers", type=int, default=1, metavar="K",
                       help="processes for the planar and 3d trials (default 1; results do not depend on it)")
+    post.add_argument("--select", type=int, default=0, metavar="N",
+                      help="with a run folder: post-evaluate the best of its best-ever network and latest elites "
+                      "on N fresh screening trials each (experiment2/selection.py; the table in selection.csv) "
+                      "instead of its best-ever network; 0 (default): the best-ever network")
     post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
     post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
     post.set_defaults(handler=_postevaluate)

@@ -97,6 +97,10 @@ def summarise(outcomes) -> dict:
     }
 
 
+def _fmt(value) -> str:
+    return "-" if value is None else f"{value:.4f}"
+
+
 def _write_trials(outcomes, path: Path) -> None:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
@@ -153,13 +157,32 @@ def _disassembles(outcome, zones) -> bool:
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
-                 log=print, command: str = "", workers: int = 1) -> dict:
+                 log=print, command: str = "", workers: int = 1, select: int = 0) -> dict:
+    """Post-evaluate `genotype` (a genotype or parameters file, or a run folder: its best
+    ever) into `out_dir`. With `select` > 0 and a run folder, the network is the one
+    experiment2/selection.py chooses on `select` screening trials per candidate (the table
+    in selection.csv); the fresh trials are drawn independently of those."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    parameters, provenance = load_network(genotype)
     started = time.perf_counter()
+    selection = None
+    if select:
+        from sbot_drake.experiment2.selection import select as screen, write_selection
+
+        backend = "process" if workers > 1 else "serial"
+        pick, rows = screen(genotype, trials=select, seed=seed, backend=backend, workers=max(1, workers), log=log)
+        write_selection(rows, out / "selection.csv")
+        for row in rows:
+            log(f"  {row['candidate']}: run score {_fmt(row['run_score'])}, screening F {row['screen_mean']:.4f} "
+                f"({row['screen_se']:.4f}), success {row['screen_success']:.0%}{' <- chosen' if row.get('chosen') else ''}")
+        parameters, provenance = pick.parameters, pick.provenance
+        selection = {"trials": select, "candidates": len(rows), "chosen": pick.label}
+    else:
+        parameters, provenance = load_network(genotype)
     seeds = fresh_seeds(seed, trials)
     results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command, "profiles": {}}
+    if selection is not None:
+        results["selection"] = selection
     for profile in profiles:
         log(f"(a) {trials} fresh trials in {profile}")
         outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers)
@@ -172,6 +195,8 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     fig13_seed = seeds[0]
     b = cluster.run(parameters, fig13_seed, cycles=FIG13_CYCLES)
     origin = f"generation {provenance['generation']}" if "generation" in provenance else "given network"
+    if "generation" in str(provenance.get("candidate", "")):
+        origin = provenance["candidate"]  # e.g. "elite 3 of generation 150"
     _plot_traces(b, out / "fig13.png", f"Fig. 13 ({origin}): trial seed {fig13_seed}, x_Gamma {b.x_gamma:.2f} m", False)
     results["fig13"] = {"seed": fig13_seed, "x_gamma": b.x_gamma, "phases": phases(b.trace), "c_end": b.c}
     log(f"(c) Fig. 15: {FIG15_CYCLES} cycles, zones {FIG14_ZONES}")

@@ -114,6 +114,8 @@ def _post_label(post: dict | None) -> str:
     """'no', or 'yes (G)' with whether that is still the run's best network."""
     if not post:
         return "no"
+    if post.get("selected"):
+        return f"yes ({post['generation']}; {post['selected']}, chosen on screening trials)"
     note = {True: "; the run's current best", False: "; an earlier best"}.get(post.get("current"), "")
     return f"yes ({post['generation']}{note})"
 
@@ -180,6 +182,7 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 "fig13_phases": results.get("fig13", {}).get("phases"),
                 "disassembles": results.get("fig15", {}).get("disassembles"),
                 "current": _same_network(results_path.parent / "network.json", Path(run.folder)),
+                "selected": results.get("selection", {}).get("chosen"),
             }
             run.verdict = verdict(run.post)
     return report, histories
@@ -265,8 +268,9 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
               + "; every run's best fitness: `fig12_runs.png`."]
     if best:
+        chosen = f" ({best.post['selected']}, chosen on screening trials)" if best.post.get("selected") else ""
         lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
-                      f"{best.post['generation']}, `{best.post['folder']}`."]
+                      f"{best.post['generation']}{chosen}, `{best.post['folder']}`."]
     if any(run.post for run in report.runs):
         lines += ["", "## Post-evaluations and transfer (evolved in fast; fresh trials per profile)", "",
                   "| run | generation | profile | trials | mean F (standard error) | success | diverged | "

@@ -1,0 +1,137 @@
+"""Which network of a run to post-evaluate: the best of its latest elites on fresh
+screening trials (`postevaluate-ctrnn RUN --select`).
+
+A run's best-ever score is a poor guide to its best network: it is the highest 5-trial
+mean in any generation, and the GA re-scores its elites on new trials every generation,
+so that maximum is mostly luck (run 1 at generation 150: the elite that scored 0.342 on
+its 5 trials scored 0.179 on 50 fresh ones and ended assembled beyond x_Gamma in 18% of
+them; another that scored 0.167 got 0.257 and 36%). The paper post-evaluates "the best
+evolved group" without saying how it was picked (docs/CHOICES.md, "Experiment 2").
+
+Candidates (`candidates`):
+- GA: the run's best-ever genotype and the distinct genotypes among the latest evaluated
+  generation's best `parents` (the run's setting, the paper's 20; by their 5-trial
+  scores): the elites the next generation copies;
+- CMA-ES: the run's best-ever point and the distribution's current mean.
+Screening (`select`): every candidate meets the same SCREEN_TRIALS (20) fresh trials of
+600 cycles in `fast`, on seeds of their own (`screening_seeds`: a stream disjoint from the
+GA's trial seeds and from the post-evaluation's fresh seeds); the candidate with the
+highest mean fitness F (Eq. 4, the objective evolution maximises) is chosen, ties to the
+earlier candidate. The verdict's 100 fresh trials are drawn independently of the
+screening trials, so choosing on the screening does not bias the verdict.
+"""
+from __future__ import annotations
+
+import csv
+import io
+import pickle
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text, load_checkpoint
+from sbot_drake.experiment2 import corridor
+from sbot_drake.experiment2.genotype import decode_genotype, load_network
+
+SCREEN_TRIALS = 20  # fresh trials per candidate
+PARENTS = 20  # [paper] Sec. 5.1.2: the best 20 of a generation make the next (a run's default)
+_SCREEN_STREAM = 3  # SeedSequence spawn key (1: the GA's trials, 2: post-evaluation's fresh trials)
+
+
+@dataclass
+class Candidate:
+    """A network a run offers: its 225 parameters, a label and where it comes from."""
+
+    label: str
+    parameters: np.ndarray
+    provenance: dict = field(default_factory=dict)
+
+
+def screening_seeds(seed: int, count: int) -> list[int]:
+    """`count` trial seeds for screening (ints in [0, 2^32)); SeedSequence(seed, spawn_key=(3,))."""
+    sequence = np.random.SeedSequence(seed, spawn_key=(_SCREEN_STREAM,))
+    return [int(s) for s in sequence.generate_state(count, dtype=np.uint32)]
+
+
+def candidates(run_folder) -> list[Candidate]:
+    """The networks of a GA run (checkpoint.json; its own number of parents, the paper's
+    20 by default) or a CMA-ES run (checkpoint.pkl) to screen (module docstring);
+    CheckpointError naming the file if the run cannot be read."""
+    folder = Path(run_folder)
+    best, best_provenance = load_network(folder)
+    found = [Candidate("best ever", best, dict(best_provenance, candidate="best ever"))]
+    if (folder / "checkpoint.json").exists():
+        state = load_checkpoint(folder / "checkpoint.json")
+        fitness = np.asarray(state.fitness, dtype=float)
+        parents = int(state.config.get("parents", PARENTS))
+        for rank, index in enumerate(np.argsort(-fitness, kind="stable")[:parents]):
+            parameters = decode_genotype(state.population[index]).flat()
+            if any(np.array_equal(parameters, c.parameters) for c in found):
+                continue
+            label = f"elite {rank + 1} of generation {state.generation}"
+            found.append(Candidate(label, parameters, {
+                "run": str(folder), "generation": int(state.generation), "candidate": label,
+                "population_index": int(index), "fitness": float(fitness[index])}))
+        return found
+    if (folder / "checkpoint.pkl").exists():
+        from sbot_drake.experiment2.cmaes import to_network
+
+        path = folder / "checkpoint.pkl"
+        try:
+            state = pickle.loads(path.read_bytes())
+            mean, generation = np.asarray(state["es"].mean, dtype=float), int(state["generation"])
+        except (OSError, pickle.UnpicklingError, EOFError, KeyError, AttributeError, ImportError, TypeError) as error:
+            raise CheckpointError(f"{path}: cannot read the CMA-ES checkpoint ({error})") from None
+        label = f"distribution mean after generation {generation}"
+        found.append(Candidate(label, to_network(mean), {
+            "run": str(folder), "method": "cmaes", "generation": generation, "candidate": label}))
+        return found
+    raise CheckpointError(f"{folder}: no checkpoint.json (GA) or checkpoint.pkl (CMA-ES) to take candidates from")
+
+
+def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str = "process", workers: int = 2,
+           log=print) -> tuple[Candidate, list[dict]]:
+    """(the chosen candidate, one row per candidate: label, generation, run score, screening
+    mean F, its standard error, success rate), every candidate screened on the same
+    `trials` fresh trials (module docstring)."""
+    from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator, make_tasks
+    from sbot_drake.experiment2.postevaluate import success
+
+    offered = candidates(run_folder)
+    seeds = screening_seeds(seed, trials)
+    log(f"screening {len(offered)} candidates of {run_folder} on {trials} fresh trials each")
+    tasks = make_tasks([c.parameters for c in offered], seeds, corridor.CYCLES)
+    with make_evaluator(backend, EvaluationSettings(trials=trials), workers) as evaluator:
+        outcomes = evaluator.run_tasks(tasks)
+    table = [[None] * trials for _ in offered]
+    for outcome in outcomes:
+        p, t = outcome.label
+        table[p][t] = outcome
+    rows = []
+    for candidate, row in zip(offered, table):
+        fitness = np.array([o.fitness for o in row])
+        rows.append({
+            "candidate": candidate.label, "generation": candidate.provenance.get("generation"),
+            "run_score": candidate.provenance.get("fitness"), "screen_mean": float(fitness.mean()),
+            "screen_se": float(fitness.std(ddof=1) / np.sqrt(trials)) if trials > 1 else 0.0,
+            "screen_success": float(np.mean([success(o) for o in row])),
+            "diverged": sum(o.status != "ok" for o in row)})
+    chosen = int(np.argmax([r["screen_mean"] for r in rows]))
+    rows[chosen]["chosen"] = True
+    pick = offered[chosen]
+    pick.provenance = dict(pick.provenance, selected_by=f"highest mean F on {trials} screening trials (seed {seed}) "
+                           f"among {len(offered)} candidates", screen_mean=rows[chosen]["screen_mean"])
+    return pick, rows
+
+
+def write_selection(rows: list[dict], path) -> Path:
+    """The screening table as CSV (one row per candidate; `chosen` 1 for the pick)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(["candidate", "generation", "run_score", "screen_mean", "screen_se", "screen_success", "diverged", "chosen"])
+    for r in rows:
+        score = "" if r["run_score"] is None else f"{r['run_score']:.6f}"
+        writer.writerow([r["candidate"], r["generation"], score, f"{r['screen_mean']:.6f}", f"{r['screen_se']:.6f}",
+                         f"{r['screen_success']:.3f}", r["diverged"], int(bool(r.get("chosen")))])
+    return atomic_write_text(path, buffer.getvalue())
