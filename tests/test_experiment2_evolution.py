@@ -203,6 +203,23 @@ def test_fig12_examples_take_decided_runs_only():
     examples = fig12_examples(report)
     assert examples["successful"].seed == 2 and examples["unsuccessful"].seed == 4
     assert fig12_examples(Report([run(5, "not post-evaluated", 0.3, 10)])) == {}
+    # While no run has finished unsuccessful, the longest "unsuccessful so far" stands in.
+    ongoing = Report([run(7, "unsuccessful so far", 0.2, 150), run(8, "unsuccessful so far", 0.3, 40)])
+    assert fig12_examples(ongoing)["unsuccessful"].seed == 7
+    assert fig12_examples(Report([*ongoing.runs, run(9, "unsuccessful", 0.1, 1000)]))["unsuccessful"].seed == 9
+
+
+def test_a_failure_is_decided_only_when_the_run_has_finished():
+    from sbot_drake.experiment2.report import verdict
+
+    def post(rate, trials=100):
+        return {"profiles": {"fast": {"success_rate": rate, "trials": trials}}}
+
+    assert verdict(post(0.10), finished=True) == "unsuccessful"
+    assert verdict(post(0.10), finished=False) == "unsuccessful so far"
+    assert verdict(post(0.30), finished=False) == "successful"  # it has produced a network that self-assembles
+    assert verdict(post(0.30, trials=20), finished=False).startswith("provisional: successful")
+    assert verdict({"profiles": {}}) == "not post-evaluated in fast"
 
 
 def test_time_limit_stops_cleanly_after_a_generation_and_resume_finishes_the_run(tmp_path, capsys):

@@ -13,7 +13,10 @@ simulated here:
 A run counts as successful when its post-evaluation in `fast` on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
 `postevaluate.SUCCESS_RATE` of them (README, "When a run counts as successful"); one
-evaluated on fewer trials is reported as provisional, and an unevaluated one as such.
+evaluated on fewer trials is reported as provisional, and an unevaluated one as such. A
+success is decided as soon as it is measured (the run has produced a network that
+self-assembles), a failure only once the run has finished its generations: until then it
+is "unsuccessful so far" and not counted among the decided runs.
 
 `sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
 `report.md`, `fig12_runs.png` (best fitness per generation of every run) and Fig. 12 of a
@@ -35,6 +38,7 @@ from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
+UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, with generations still to run
 PAPER = {  # Sec. 5.2 and Fig. 12-15 of the paper
     "runs": 10,
     "generations": 1000,
@@ -135,13 +139,14 @@ def _same_network(network_path: Path, run_folder: Path):
     return bool(np.array_equal(np.asarray(current, dtype=float), np.asarray(evaluated, dtype=float)))
 
 
-def verdict(post: dict) -> str:
-    """'successful', 'unsuccessful', 'provisional: ...' from a post-evaluation's fast profile."""
+def verdict(post: dict, finished: bool = True) -> str:
+    """'successful', 'unsuccessful' ('unsuccessful so far' while the run has generations
+    to go), 'provisional: ...' from a post-evaluation's fast profile."""
     fast = post["profiles"].get("fast")
     if fast is None:
         return "not post-evaluated in fast"
     reached = fast["success_rate"] >= SUCCESS_RATE
-    word = "successful" if reached else "unsuccessful"
+    word = "successful" if reached else ("unsuccessful" if finished else UNSUCCESSFUL_SO_FAR)
     if fast["trials"] < MIN_SUCCESS_TRIALS:
         return f"provisional: {word} on {fast['trials']} of {MIN_SUCCESS_TRIALS} trials"
     return word
@@ -184,7 +189,7 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 "current": _same_network(results_path.parent / "network.json", Path(run.folder)),
                 "selected": results.get("selection", {}).get("chosen"),
             }
-            run.verdict = verdict(run.post)
+            run.verdict = verdict(run.post, finished=run.generations_done >= run.generations_planned)
     return report, histories
 
 
@@ -235,9 +240,10 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
             continue
         successful = sum(run.verdict == "successful" for run in runs)
         decided = sum(run.verdict in ("successful", "unsuccessful") for run in runs)
+        so_far = sum(run.verdict == UNSUCCESSFUL_SO_FAR for run in runs)
         lines.append(f"- {method}: {len(runs)} run(s), {sum(r.generations_done for r in runs)} generations in all; "
                      f"successful {successful} of {decided} decided (>= {MIN_SUCCESS_TRIALS} fresh trials), "
-                     f"{len(runs) - decided} not decided.")
+                     f"{len(runs) - decided} not decided ({so_far} of them unsuccessful so far, with generations to go).")
     lines += [""]
     best = _best_post_evaluated(report)
     lines += ["## Paper vs ours", "",
@@ -264,7 +270,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | "
                  f"{'-' if not best else ('yes' if best.post.get('disassembles') else 'no')} (Fig. 15) |")
     examples = fig12_examples(report)
-    lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed})"
+    lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed}: {run.verdict})"
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
               + "; every run's best fitness: `fig12_runs.png`."]
     if best:
@@ -329,16 +335,19 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     plot_runs(report, histories, out / "fig12_runs.png")
     for kind, run in fig12_examples(report).items():
         plot_fig12(histories[run.folder], out / f"fig12_{kind}.png",
-                   title=f"Fig. 12, {kind} run: {run.method} run {run.seed}, generations 0-{run.generations_done - 1}")
+                   title=f"Fig. 12, {run.verdict} run: {run.method} run {run.seed}, generations 0-{run.generations_done - 1}")
     return data
 
 
 def fig12_examples(report: Report) -> dict:
     """The runs that Fig. 12 shows: the successful run with the best fitness and the
-    unsuccessful run that ran longest (only runs with a decided verdict; GA runs first)."""
+    unsuccessful run that ran longest (runs with a measured verdict; GA runs first; while
+    no run has finished unsuccessful, the longest "unsuccessful so far")."""
     examples = {}
-    for kind, key in (("successful", lambda r: r.best_ever), ("unsuccessful", lambda r: r.generations_done)):
-        runs = sorted((r for r in report.runs if r.verdict == kind), key=lambda r: (r.method != "ga", -key(r)))
+    for kind, verdicts, key in (("successful", ("successful",), lambda r: r.best_ever),
+                                ("unsuccessful", ("unsuccessful", UNSUCCESSFUL_SO_FAR), lambda r: r.generations_done)):
+        runs = sorted((r for r in report.runs if r.verdict in verdicts),
+                      key=lambda r: (r.method != "ga", verdicts.index(r.verdict), -key(r)))
         if runs:
             examples[kind] = runs[0]
     return examples
