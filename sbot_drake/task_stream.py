@@ -34,18 +34,19 @@ class TaskStream(Generic[Task, Outcome]):
         return None if index is None else self.tasks[index]
 
     def task_of(self, slot: int) -> Task:
-        index = self._owner[slot]
-        if index is None:
-            raise ValueError(f"slot {slot} holds no task")
-        return self.tasks[index]
+        return self.tasks[self._index_held(slot)]
 
     def finish(self, slot: int, outcome: Outcome) -> None:
         """Store the outcome of the trial `slot` holds (the slot then needs `next_task`)."""
+        index = self._index_held(slot)
+        self._owner[slot] = None
+        self._store(index, outcome)
+
+    def _index_held(self, slot: int) -> int:
         index = self._owner[slot]
         if index is None:
             raise ValueError(f"slot {slot} holds no task")
-        self._owner[slot] = None
-        self._store(index, outcome)
+        return index
 
     def sole_trial(self) -> int | None:
         """The slot of the only trial left (in flight, nothing pending), else None."""

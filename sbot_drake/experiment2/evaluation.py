@@ -64,11 +64,17 @@ def make_tasks(networks, seeds, cycles: int):
             for p, flat in enumerate(networks) for t, seed in enumerate(seeds)]
 
 
-def _collect(outcomes, population: int, trials: int) -> Evaluation:
+def outcome_table(outcomes, population: int, trials: int) -> list[list]:
+    """The outcomes of `make_tasks`' trials as table[p][t] (network p, trial t), from their labels."""
     table = [[None] * trials for _ in range(population)]
     for outcome in outcomes:
         p, t = outcome.label
-        table[p][t] = outcome.summary()
+        table[p][t] = outcome
+    return table
+
+
+def _collect(outcomes, population: int, trials: int) -> Evaluation:
+    table = [[outcome.summary() for outcome in row] for row in outcome_table(outcomes, population, trials)]
     fitness = np.array([[cell["fitness"] for cell in row] for row in table]).mean(axis=1) if trials else np.zeros(population)
     return Evaluation(fitness, table)
 

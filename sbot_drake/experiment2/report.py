@@ -180,7 +180,7 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 continue  # not one of these runs, or an older genotype of a run post-evaluated later too
             run.post = {
                 "folder": str(results_path.parent),
-                "generation": results.get("provenance", {}).get("generation"),
+                "generation": generation,
                 "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
                                                                          "success_rate", "diverged", "phases")}
                              for name, p in results["profiles"].items()},

@@ -95,7 +95,7 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
     """(the chosen candidate, one row per candidate: label, generation, run score, screening
     mean F, its standard error, success rate), every candidate screened on the same
     `trials` fresh trials (module docstring)."""
-    from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator, make_tasks
+    from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator, make_tasks, outcome_table
     from sbot_drake.experiment2.postevaluate import success
 
     offered = candidates(run_folder)
@@ -104,12 +104,8 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
     tasks = make_tasks([c.parameters for c in offered], seeds, corridor.CYCLES)
     with make_evaluator(backend, EvaluationSettings(trials=trials), workers) as evaluator:
         outcomes = evaluator.run_tasks(tasks)
-    table = [[None] * trials for _ in offered]
-    for outcome in outcomes:
-        p, t = outcome.label
-        table[p][t] = outcome
     rows = []
-    for candidate, row in zip(offered, table):
+    for candidate, row in zip(offered, outcome_table(outcomes, len(offered), trials)):
         fitness = np.array([o.fitness for o in row])
         rows.append({
             "candidate": candidate.label, "generation": candidate.provenance.get("generation"),
