@@ -86,6 +86,33 @@ def test_turret_free_while_connected_locked_otherwise(engine):
     assert outcome.c == 2
 
 
+def test_turret_realigns_the_short_way_after_a_release(engine):
+    # robot 0 grips robot 1 and turns on the spot for about 2.5 s (its chassis turns some
+    # 5 rad under the held turret), then a slow timer neuron (N1, tau 10 s, driven by N2)
+    # opens the gripper: the motor re-aligns the turret the short way (to -2 pi), it does not
+    # unwind the 5 rad (version 1 did, and after longer connections spun s-bots off the floor)
+    timer, drive = 0, 1
+    bias = np.full(N, -3.0)
+    bias[drive], bias[GRIPPER] = 6.0, 2.0
+    bias[LEFT_WHEEL], bias[RIGHT_WHEEL] = -2.0, 2.0
+    w = np.zeros((N, N))
+    w[drive, timer] = w[timer, timer] = 6.0
+    w[timer, GRIPPER] = -12.0
+    tau = np.full(N, 0.1)
+    tau[timer] = 10.0
+    d = 2 * params.SBOT_RADIUS + GAP
+    poses = [[1.0, 0.5, 0.0], [1.0 + d, 0.5, 0.0], [0.3, 0.5, 0.0]]
+    parameters = CtrnnParameters(w, tau, bias, 1.0).flat()
+    outcome = engine.run([TrialTask(parameters, seed=5, cycles=60, zones=(), record=True, poses=np.array(poses))])[0]
+    held = np.flatnonzero(outcome.trace["grips"][:, 0] == 1)
+    assert outcome.status == "ok" and 15 < len(held) < 40 and held[-1] < 45
+    turret = outcome.trace["turret"][:, 0]  # angle on the chassis (rad, unwrapped)
+    at_release = turret[held[-1]]
+    assert abs(at_release) > np.pi  # turned more than half a turn while free
+    assert turret[-1] == pytest.approx(-2 * np.pi, abs=0.05)  # aligned again, the near way
+    assert np.abs(np.diff(turret[held[-1]:])).sum() < np.pi
+
+
 def test_strength_exhausted_stops_the_wheels(engine):
     bias = np.full(N, -3.0)
     bias[LEFT_WHEEL] = bias[RIGHT_WHEEL] = 3.0  # full speed ahead, loudspeaker off

@@ -13,15 +13,17 @@ Kinematics (treels as wheels of effective radius r, track L, speeds clipped to +
   servo omega; each saturates at the treels' force limit, so a robot pushing a wall stalls.
 - 3d: the wheel servos get w_l and w_r; contact with the floor does the rest.
 The turret servo gets the commanded angle (relative to the chassis, less the angle of the
-turret's free bearing) and zero velocity; while the turret is free, its own angle (so it
-only damps, and the bearing turns).
+turret's free bearing, the short way: kernels/turret.py, whose formula this evaluates
+symbolically) and zero velocity; while the turret is free, its own angle (so it only
+damps, and the bearing turns).
 """
 from __future__ import annotations
 
-from pydrake.symbolic import Variable, cos, if_then_else, max as sym_max, min as sym_min, sin
+from pydrake.symbolic import Variable, cos, floor, if_then_else, max as sym_max, min as sym_min, sin
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from sbot_drake import params
+from sbot_drake.kernels.turret import TWO_PI
 from sbot_drake.signals import NUM_COMMANDS, Command
 
 
@@ -36,12 +38,15 @@ def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
     limit = params.WHEEL_SPEED_LIMIT
     left = _clip(commands[Command.LEFT], limit)
     right = _clip(commands[Command.RIGHT], limit)
-    # The motor's set-point, less the free bearing's angle (actuators/turret.py); while the
-    # turret is free the motor holds where it stands instead of chasing the bearing.
+    # The motor's set-point, less the free bearing's angle, the short way (kernels/turret.py:
+    # m_d = c - b + 2 pi round((m + b - c) / 2 pi)); while the turret is free the motor holds
+    # where it stands instead of chasing the bearing.
+    motor, bearing = state[robot.q_index["turret_joint"]], state[robot.q_index["turret_release"]]
+    command = commands[Command.TURRET_ANGLE]
     turret_angle = if_then_else(
         commands[Command.TURRET_FREE] > 0.5,
-        state[robot.q_index["turret_joint"]],
-        commands[Command.TURRET_ANGLE] - state[robot.q_index["turret_release"]],
+        motor,
+        command - bearing + TWO_PI * floor((motor + bearing - command) / TWO_PI + 0.5),
     )
     if planar:
         r, track = params.WHEEL_RADIUS, params.AXLE_TRACK

@@ -42,7 +42,11 @@ from sbot_drake.world import add_world, place_bodies, prepare_context
 PENETRATION_CHECK_CYCLES = 10
 # Bumped whenever a change to the engine, the fleet's kernels or the s-bot model changes
 # trial results: a run's checkpoints were made with one version and resume only with it.
-ENGINE_VERSION = 1
+#   1: first version (runs of 2026-12).
+#   2: the turret motor re-aligns the short way after a release (kernels/turret.py); version 1
+#      unwound every turn the turret had made while free (15 of the 100 fresh trials of
+#      GA run 1's generation-184 network differ; Fig. 15's releases diverged).
+ENGINE_VERSION = 2
 
 
 @dataclass(frozen=True)

@@ -39,6 +39,7 @@ from sbot_drake.kernels.ctrnn import NEURONS, NUM_PARAMETERS, ctrnn_step_rows, f
 from sbot_drake.kernels.gripper import NO_TARGET, connected, grasp_target
 from sbot_drake.kernels.noise import fill_draws
 from sbot_drake.kernels.sensors import light_front_back, sound, temperature, traction4
+from sbot_drake.kernels.turret import motor_setpoint
 from sbot_drake.scene import NOISE_SLICES, NOISE_WIDTH
 
 DESIRED = 8  # desired-state size of one planar s-bot: q_d, v_d of (turret, x, y, yaw)
@@ -122,8 +123,8 @@ def fleet_kernel(pose, force, y, e, grips, speaker, steps, genotypes, seeds, noi
         wheels[r, 1] = right
         speed = _R * (left + right) / 2
         omega = _R * (right - left) / _TRACK
-        # turret motor: hold aligned (set-point 0 - bearing angle), or hold where it is when free
-        desired[r, 0] = pose[r, 3] if free[r] else -pose[r, 4]
+        # turret motor: hold where it is when free, else aligned, the short way (kernels/turret.py)
+        desired[r, 0] = pose[r, 3] if free[r] else motor_setpoint(0.0, pose[r, 3], pose[r, 4])
         desired[r, 1] = desired[r, 2] = desired[r, 3] = desired[r, 4] = 0.0
         desired[r, 5] = speed * math.cos(chassis[r])
         desired[r, 6] = speed * math.sin(chassis[r])

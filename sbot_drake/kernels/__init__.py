@@ -6,6 +6,7 @@ as a pure function over arrays of robots (robot index first), compiled with numb
 - modular.py: the assembly perceptron (Fig. 7) and Algorithm II's alignment arithmetic;
 - ctrnn.py: the 14-neuron CTRNN step (Sec. 5.1.2);
 - gripper.py: the gripper's acceptance test, swarm-bot sizes;
+- turret.py: the turret motor's set-point (the commanded angle, the short way);
 - noise.py: counter-based sensor noise.
 
 They are the one implementation: the per-s-bot systems of a cluster (`sbot_drake.sensors`,
@@ -18,7 +19,34 @@ and 26 us for 48 (numpy in one system: 58 and 77 us; measured in a study of the 
 numba compiles plain numpy-style loops, caches the machine code on disk (`cache=True`) so
 worker processes do not recompile, and stays readable Python.
 """
+import hashlib
+import os
+from pathlib import Path
+
+import numba
 from numba import njit
+
+PACKAGE = Path(__file__).resolve().parent.parent  # sbot_drake/
+
+
+def source_digest(root: Path = PACKAGE) -> str:
+    """First 16 hex digits of the SHA-256 of every .py file under `root` (paths and
+    contents, in sorted order)."""
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
+
+
+# numba keys a cached kernel on its own file's time stamp only: not on the kernels it calls
+# from other modules, nor on the module constants it compiles in (params, signals, ...). An
+# edit to kernels/turret.py alone once left experiment2/fleet.py's cached kernel running the
+# old turret formula. So the cache lives in a directory named by the digest of the whole
+# package's source: any change to it compiles afresh (about 14 s for Experiment 2's
+# kernels), and every process of one code version shares one cache. NUMBA_CACHE_DIR, if
+# set, is the parent instead of sbot_drake/__pycache__.
+CACHE_DIR = os.path.join(os.environ.get("NUMBA_CACHE_DIR") or str(PACKAGE / "__pycache__"), f"numba-{source_digest()}")
+numba.config.CACHE_DIR = CACHE_DIR
 
 # Compile once, cache on disk, no Python objects inside, no fast-math: results must equal,
 # bit for bit, whatever the number of robots passed (each robot's arithmetic is the same).
