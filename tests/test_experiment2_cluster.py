@@ -71,6 +71,27 @@ def test_phases_on_a_hand_made_trace():
     assert not found["self_assembly"] and not found["collective_phototaxis"]
 
 
+def test_disassembly_needs_the_second_high_area_reached_connected():
+    from sbot_drake.experiment2.postevaluate import disassembly, disassembly_verdict
+
+    zones = ((1.2, 1.6, 0), (1.6, 2.4, 1), (2.4, 4.0, 0))
+    T = 10
+    x = np.tile(np.linspace(1.3, 1.8, T)[:, None], (1, 3)) - np.array([0.0, 0.12, 0.24])
+    grips = np.full((T, 3), -1)
+    grips[:, 1] = 0  # robot 1 grips robot 0 (ahead) all along
+    held = disassembly(dict(x=x, grips=grips), zones)
+    assert held == {"reached": True, "disassembles": False, "first_release": None}  # robot 0 in the area, gripped
+    grips[8:, 1] = -1  # released at cycle 8, robot 1 at x = 1.64: in the high area
+    assert disassembly(dict(x=x, grips=grips), zones) == {"reached": True, "disassembles": True, "first_release": 8}
+    grips[:, 1] = -1
+    grips[2:4, 1] = 0  # connected and released in the first low area only
+    events = disassembly(dict(x=x, grips=grips), zones)
+    assert events == {"reached": False, "disassembles": False, "first_release": None}
+    assert disassembly_verdict(events) == "not tested"
+    assert disassembly_verdict({"reached": True, "disassembles": False}) == "no"
+    assert disassembly_verdict({"reached": True, "disassembles": True}) == "yes"
+
+
 def test_postevaluate_command(tmp_path, capsys):
     genotype = tmp_path / "g.json"
     save_genotype(genotype, ENCODING, ENCODING.encode(driving_network()), {"note": "hand-made"})
@@ -80,6 +101,8 @@ def test_postevaluate_command(tmp_path, capsys):
     assert results["profiles"]["fast"]["trials"] == 3
     assert (out / "fig13.png").stat().st_size > 1000 and (out / "fig15.png").stat().st_size > 1000
     assert len((out / "trials_fast.csv").read_text().splitlines()) == 4
+    assert len((out / "fig15_trials.csv").read_text().splitlines()) == 4  # min(FIG15_TRIALS, --trials) seeds
+    assert results["fig15"]["trials"]["n"] == 3 and "reached" in results["fig15"]
     assert main(["postevaluate-ctrnn", str(genotype), "--out", str(out), "--trials", "3"]) == 2
     assert "exists" in capsys.readouterr().err
     assert main(["postevaluate-ctrnn", str(tmp_path / "none.json"), "--out", str(tmp_path / "x")]) == 2

@@ -90,7 +90,7 @@ def add_commands(commands) -> None:
 
 
 def _postevaluate(args) -> int:
-    from sbot_drake.experiment2.postevaluate import postevaluate
+    from sbot_drake.experiment2.postevaluate import disassembly_verdict, postevaluate
     from sbot_drake.scenario import PROFILES, check_seed
 
     check_seed(args.seed, "--seed")
@@ -115,7 +115,11 @@ def _postevaluate(args) -> int:
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
-    print(f"disassembles in Fig. 14's corridor: {results['fig15']['disassembles']}; {out / 'results.json'}")
+    fig15 = results["fig15"]
+    many = fig15["trials"]
+    print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor, {many['n']} trials: "
+          f"{many['reached']} reached the second high area connected, {many['disassembled']} disassembled there; "
+          f"{out / 'results.json'}")
     return 0
 
 

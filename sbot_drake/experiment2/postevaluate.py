@@ -11,6 +11,10 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
     fig15.png           (c) the corridor of Fig. 14 (high, low, high, low areas), 1250
                         cycles: distance to the bulbs and strength per s-bot, entries into
                         low (empty) and high (filled) areas marked, and whether it disassembles
+    fig15_trials.csv    (c) the same corridor on the first FIG15_TRIALS fresh seeds (fast,
+                        batched engine): per trial, whether the s-bots reached the second
+                        high area connected (else disassembly is not tested) and whether a
+                        connection was released there
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
     network.json        the 225 parameters evaluated (report-ctrnn compares it with the run's best;
                         the replays' scenarios read it)
@@ -35,8 +39,14 @@ from sbot_drake.experiment2.phases import PHASES, phases, transitions
 
 FIG13_CYCLES = 1000  # [paper] Fig. 13
 FIG15_CYCLES = 1250  # [paper] Fig. 15
-# Fig. 14's corridor (our lengths; the paper does not give them): high, low, high, low.
-FIG14_ZONES = ((1.2, 2.0, 0), (2.0, 2.8, 1), (2.8, params.CORRIDOR_LENGTH, 0))
+# Fig. 14's corridor (our lengths; the paper does not give them): high up to 1.2 m, low
+# 1.2-1.6 m, high 1.6-2.4 m, low from 2.4 m. The first low area is 0.4 m, a little more than
+# a three-s-bot chain (about 0.35 m), so that a swarm-bot creeping at the collective speed
+# measured in Fig. 13 (under 1 mm per cycle) reaches the second high area within 1250
+# cycles; with 0.8 m (our first choice) it never left the first low area, and disassembly
+# was not tested (docs/CHOICES.md, "Fig. 14 corridor").
+FIG14_ZONES = ((1.2, 1.6, 0), (1.6, 2.4, 1), (2.4, params.CORRIDOR_LENGTH, 0))
+FIG15_TRIALS = 20  # fresh seeds run in Fig. 14's corridor besides the plotted one (at most --trials)
 SUCCESS_RATE = 0.25  # a genotype "displays self-assembly" if >= 25% of fresh trials succeed
 
 
@@ -52,7 +62,7 @@ def success(outcome) -> bool:
 
 class ClusterTrials:
     """A worker (parallel.WorkerPool) running fresh trials on the per-s-bot cluster of
-    `profile`: task (parameters, seed) -> TrialOutcome with its trace."""
+    `profile`: task (parameters, seed, cycles, zones) -> TrialOutcome with its trace."""
 
     def __init__(self, profile: str):
         from sbot_drake.experiment2.cluster import ClusterCorridor
@@ -60,19 +70,21 @@ class ClusterTrials:
         self.cluster = ClusterCorridor(profile)
 
     def __call__(self, task):
-        parameters, seed = task
-        return self.cluster.run(parameters, seed)
+        parameters, seed, cycles, zones = task
+        return self.cluster.run(parameters, seed, cycles=cycles, zones=zones)
 
 
-def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, workers: int = 1):
-    """Outcomes (with traces) of fresh trials in `profile`: `fast` in the batched engine (one
-    process), `planar` and `3d` on the cluster, over `workers` processes (the outcomes do not
-    depend on their number: each trial carries its seed)."""
+def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, workers: int = 1,
+                 cycles: int = corridor.CYCLES, zones=None):
+    """Outcomes (with traces) of fresh trials of `cycles` cycles in `profile` (zones: None for
+    each seed's corridor, or [(x_from, x_to, T)]): `fast` in the batched engine (one process),
+    `planar` and `3d` on the cluster, over `workers` processes (the outcomes do not depend on
+    their number: each trial carries its seed)."""
     if profile == corridor.PROFILE:
         from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 
         engine = BatchedCorridor(min(scenes, len(seeds)))
-        return engine.run([TrialTask(parameters, s, record=True) for s in seeds])
+        return engine.run([TrialTask(parameters, s, cycles=cycles, zones=zones, record=True) for s in seeds])
     from sbot_drake.parallel import WorkerPool
 
     def progress(done, total):
@@ -80,7 +92,7 @@ def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, w
             log(f"{profile}: {done}/{total} trials")
 
     with WorkerPool(ClusterTrials, workers, init_args=(profile,)) as pool:
-        return pool.map([(np.asarray(parameters, dtype=float), int(s)) for s in seeds], progress=progress)
+        return pool.map([(np.asarray(parameters, dtype=float), int(s), cycles, zones) for s in seeds], progress=progress)
 
 
 def summarise(outcomes) -> dict:
@@ -143,17 +155,39 @@ def _plot_traces(outcome, path: Path, title: str, distance_to_bulbs: bool) -> No
     figure.savefig(path, format="png")
 
 
-def _disassembles(outcome, zones) -> bool:
-    """Whether a connection that existed in a low area is released in the high area after it."""
-    grips = np.asarray(outcome.trace["grips"])
-    x = np.asarray(outcome.trace["x"])
+def disassembly(trace, zones) -> dict:
+    """Fig. 15's question for one trial in Fig. 14's corridor `zones` (low, high, low after the
+    start area): "reached", whether an s-bot was in the second high area while connected
+    (gripping or gripped; without it disassembly is not tested); "disassembles", whether a
+    gripper there opened (its connection released, the gripping s-bot in that area); and
+    "first_release" the cycle of the first such release (None if none)."""
+    grips = np.asarray(trace["grips"])  # (T, n): gripped robot or -1
+    x = np.asarray(trace["x"])
     (_, _, _), (high_from, high_to, _), _ = zones
-    for i in range(grips.shape[1]):
-        held = grips[:, i] >= 0
-        released = np.flatnonzero(held[:-1] & ~held[1:]) + 1
-        if any(high_from <= x[k, i] < high_to for k in released):
-            return True
-    return False
+    holding = grips >= 0
+    held = np.stack([(grips == i).any(axis=1) for i in range(grips.shape[1])], axis=1)
+    in_high = (x >= high_from) & (x < high_to)
+    releases = [int(k) for i in range(grips.shape[1])
+                for k in np.flatnonzero(holding[:-1, i] & ~holding[1:, i]) + 1 if in_high[k, i]]
+    return {"reached": bool((in_high & (holding | held)).any()), "disassembles": bool(releases),
+            "first_release": min(releases) if releases else None}
+
+
+def disassembly_verdict(fig15: dict) -> str:
+    """'yes', 'no', or 'not tested' (the s-bots never reached the second high area connected)."""
+    if not fig15.get("reached", True):
+        return "not tested"
+    return "yes" if fig15.get("disassembles") else "no"
+
+
+def _write_fig15_trials(outcomes, events, path: Path) -> None:
+    with open(path, "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["seed", "reached_second_high_connected", "disassembles", "first_release_cycle", "c", "x_f", "status"])
+        for o, ev in zip(outcomes, events):
+            writer.writerow([o.seed, int(ev["reached"]), int(ev["disassembles"]),
+                             "" if ev["first_release"] is None else ev["first_release"], o.c,
+                             " ".join(f"{v:.3f}" for v in o.x_f), o.status])
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
@@ -180,7 +214,10 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     else:
         parameters, provenance = load_network(genotype)
     seeds = fresh_seeds(seed, trials)
-    results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command, "profiles": {}}
+    from sbot_drake.experiment2.engine import ENGINE_VERSION
+
+    results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command,
+               "engine_version": ENGINE_VERSION, "profiles": {}}
     if selection is not None:
         results["selection"] = selection
     for profile in profiles:
@@ -202,7 +239,18 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     log(f"(c) Fig. 15: {FIG15_CYCLES} cycles, zones {FIG14_ZONES}")
     c = cluster.run(parameters, fig13_seed, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
     _plot_traces(c, out / "fig15.png", f"Fig. 15 ({origin}): high, low, high, low areas", True)
-    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "disassembles": _disassembles(c, FIG14_ZONES), "c_end": c.c}
+    events = disassembly(c.trace, FIG14_ZONES)
+    fig15_seeds = seeds[:FIG15_TRIALS]
+    log(f"(c) Fig. 14's corridor on {len(fig15_seeds)} fresh seeds ({corridor.PROFILE})")
+    many = fresh_trials(parameters, fig15_seeds, corridor.PROFILE, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
+    many_events = [disassembly(o.trace, FIG14_ZONES) for o in many]
+    _write_fig15_trials(many, many_events, out / "fig15_trials.csv")
+    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "reached": events["reached"],
+                        "disassembles": events["disassembles"], "first_release": events["first_release"], "c_end": c.c,
+                        "trials": {"profile": corridor.PROFILE, "n": len(many),
+                                   "reached": sum(e["reached"] for e in many_events),
+                                   "disassembled": sum(e["disassembles"] for e in many_events),
+                                   "diverged": sum(o.status != "ok" for o in many)}}
     from sbot_drake.experiment2.cmaes import save_parameters
 
     genotype_file = out / "network.json"

@@ -185,12 +185,29 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                                                                          "success_rate", "diverged", "phases")}
                              for name, p in results["profiles"].items()},
                 "fig13_phases": results.get("fig13", {}).get("phases"),
-                "disassembles": results.get("fig15", {}).get("disassembles"),
+                "fig15": results.get("fig15", {}),
                 "current": _same_network(results_path.parent / "network.json", Path(run.folder)),
                 "selected": results.get("selection", {}).get("chosen"),
             }
             run.verdict = verdict(run.post, finished=run.generations_done >= run.generations_planned)
     return report, histories
+
+
+def _disassembly_cell(best) -> str:
+    """The paper-vs-ours cell for disassembly: Fig. 15's trial ('yes', 'no' or 'not tested'
+    when the s-bots never reached the second high area connected) and, where measured, how
+    many of the fresh trials in Fig. 14's corridor reached that area and disassembled there."""
+    from sbot_drake.experiment2.postevaluate import disassembly_verdict
+
+    if not best or not best.post.get("fig15"):
+        return "-"
+    fig15 = best.post["fig15"]
+    cell = f"Fig. 15: {disassembly_verdict(fig15)}"
+    many = fig15.get("trials")
+    if many:
+        cell += (f"; {many['disassembled']} of {many['n']} trials in Fig. 14's corridor "
+                 f"({many['reached']} reached the second high area connected)")
+    return cell
 
 
 def _methods_at_equal_generations(report: Report, histories: dict) -> list[dict]:
@@ -267,8 +284,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
             in_fig13 = (best.post.get("fig13_phases") or {}).get(phase)
             ours = f"{_percent(share)} of fresh trials; Fig. 13: {'yes' if in_fig13 else 'no'}"
         lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
-    lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | "
-                 f"{'-' if not best else ('yes' if best.post.get('disassembles') else 'no')} (Fig. 15) |")
+    lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | {_disassembly_cell(best)} |")
     examples = fig12_examples(report)
     lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed}: {run.verdict})"
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
