@@ -80,13 +80,17 @@ def test_disassembly_needs_the_second_high_area_reached_connected():
     grips = np.full((T, 3), -1)
     grips[:, 1] = 0  # robot 1 grips robot 0 (ahead) all along
     held = disassembly(dict(x=x, grips=grips), zones)
-    assert held == {"reached": True, "disassembles": False, "first_release": None}  # robot 0 in the area, gripped
+    assert held == {"reached": True, "disassembles": False, "first_release": None, "all_free": False}  # robot 0 there, gripped
     grips[8:, 1] = -1  # released at cycle 8, robot 1 at x = 1.64: in the high area
-    assert disassembly(dict(x=x, grips=grips), zones) == {"reached": True, "disassembles": True, "first_release": 8}
+    assert disassembly(dict(x=x, grips=grips), zones) == {"reached": True, "disassembles": True, "first_release": 8,
+                                                          "all_free": True}
+    grips[:, 2] = 1  # robot 2 holds robot 1 throughout: one connection stays
+    assert disassembly(dict(x=x, grips=grips), zones)["all_free"] is False
+    grips[:, 2] = -1
     grips[:, 1] = -1
     grips[2:4, 1] = 0  # connected and released in the first low area only
     events = disassembly(dict(x=x, grips=grips), zones)
-    assert events == {"reached": False, "disassembles": False, "first_release": None}
+    assert events == {"reached": False, "disassembles": False, "first_release": None, "all_free": False}
     assert disassembly_verdict(events) == "not tested"
     assert disassembly_verdict({"reached": True, "disassembles": False}) == "no"
     assert disassembly_verdict({"reached": True, "disassembles": True}) == "yes"

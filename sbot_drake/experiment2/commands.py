@@ -118,7 +118,8 @@ def _postevaluate(args) -> int:
     fig15 = results["fig15"]
     many = fig15["trials"]
     print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor, {many['n']} trials: "
-          f"{many['reached']} reached the second high area connected, {many['disassembled']} disassembled there; "
+          f"{many['reached']} reached the second high area connected, a connection released there in "
+          f"{many['disassembled']}, all three apart in {many['all_free']}; "
           f"{out / 'results.json'}")
     return 0
 

@@ -14,7 +14,7 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
     fig15_trials.csv    (c) the same corridor on the first FIG15_TRIALS fresh seeds (fast,
                         batched engine): per trial, whether the s-bots reached the second
                         high area connected (else disassembly is not tested) and whether a
-                        connection was released there
+                        connection was released there, and whether all came apart
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
     network.json        the 225 parameters evaluated (report-ctrnn compares it with the run's best;
                         the replays' scenarios read it)
@@ -159,8 +159,10 @@ def disassembly(trace, zones) -> dict:
     """Fig. 15's question for one trial in Fig. 14's corridor `zones` (low, high, low after the
     start area): "reached", whether an s-bot was in the second high area while connected
     (gripping or gripped; without it disassembly is not tested); "disassembles", whether a
-    gripper there opened (its connection released, the gripping s-bot in that area); and
-    "first_release" the cycle of the first such release (None if none)."""
+    gripper there opened (its connection released, the gripping s-bot in that area);
+    "first_release" the cycle of the first such release (None if none); and "all_free",
+    whether at some cycle after the first s-bot reached that area connected no s-bot was
+    connected any more (the swarm-bot wholly taken apart)."""
     grips = np.asarray(trace["grips"])  # (T, n): gripped robot or -1
     x = np.asarray(trace["x"])
     (_, _, _), (high_from, high_to, _), _ = zones
@@ -169,8 +171,10 @@ def disassembly(trace, zones) -> dict:
     in_high = (x >= high_from) & (x < high_to)
     releases = [int(k) for i in range(grips.shape[1])
                 for k in np.flatnonzero(holding[:-1, i] & ~holding[1:, i]) + 1 if in_high[k, i]]
-    return {"reached": bool((in_high & (holding | held)).any()), "disassembles": bool(releases),
-            "first_release": min(releases) if releases else None}
+    arrived = np.flatnonzero((in_high & (holding | held)).any(axis=1))
+    all_free = bool(arrived.size and (~holding[arrived[0]:].any(axis=1)).any())
+    return {"reached": bool(arrived.size), "disassembles": bool(releases),
+            "first_release": min(releases) if releases else None, "all_free": all_free}
 
 
 def disassembly_verdict(fig15: dict) -> str:
@@ -183,10 +187,11 @@ def disassembly_verdict(fig15: dict) -> str:
 def _write_fig15_trials(outcomes, events, path: Path) -> None:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
-        writer.writerow(["seed", "reached_second_high_connected", "disassembles", "first_release_cycle", "c", "x_f", "status"])
+        writer.writerow(["seed", "reached_second_high_connected", "disassembles", "first_release_cycle", "all_free", "c",
+                         "x_f", "status"])
         for o, ev in zip(outcomes, events):
             writer.writerow([o.seed, int(ev["reached"]), int(ev["disassembles"]),
-                             "" if ev["first_release"] is None else ev["first_release"], o.c,
+                             "" if ev["first_release"] is None else ev["first_release"], int(ev["all_free"]), o.c,
                              " ".join(f"{v:.3f}" for v in o.x_f), o.status])
 
 
@@ -245,11 +250,11 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     many = fresh_trials(parameters, fig15_seeds, corridor.PROFILE, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
     many_events = [disassembly(o.trace, FIG14_ZONES) for o in many]
     _write_fig15_trials(many, many_events, out / "fig15_trials.csv")
-    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, "reached": events["reached"],
-                        "disassembles": events["disassembles"], "first_release": events["first_release"], "c_end": c.c,
+    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, **events, "c_end": c.c,
                         "trials": {"profile": corridor.PROFILE, "n": len(many),
                                    "reached": sum(e["reached"] for e in many_events),
                                    "disassembled": sum(e["disassembles"] for e in many_events),
+                                   "all_free": sum(e["all_free"] for e in many_events),
                                    "diverged": sum(o.status != "ok" for o in many)}}
     from sbot_drake.experiment2.cmaes import save_parameters
 

@@ -205,8 +205,8 @@ def _disassembly_cell(best) -> str:
     cell = f"Fig. 15: {disassembly_verdict(fig15)}"
     many = fig15.get("trials")
     if many:
-        cell += (f"; {many['disassembled']} of {many['n']} trials in Fig. 14's corridor "
-                 f"({many['reached']} reached the second high area connected)")
+        cell += (f"; a connection released there in {many['disassembled']} of {many['n']} trials in Fig. 14's corridor, "
+                 f"all three apart in {many.get('all_free', '-')} ({many['reached']} reached the second high area connected)")
     return cell
 
 
