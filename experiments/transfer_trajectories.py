@@ -3,8 +3,9 @@ README's note on why run 1's best genotype fails in 3d).
 
     .venv/bin/python experiments/transfer_trajectories.py [RUN_DIR_OR_GENOTYPE] [--seed N] [--cycles C]
 
-Runs one trial of the network (default: experiments/ctrnn/run1's best genotype; seed:
-the first fresh trial of its post-evaluation) in the batched engine (fast) and on the
+Runs one trial of the network (default: the network the README's note is about, GA run 1's
+best-ever of generation 105 under engine version 1, experiments/engine_v1/ctrnn/post/run1;
+seed: the first fresh trial of its post-evaluation) in the batched engine (fast) and on the
 cluster in planar and 3d, and prints each s-bot's x and y (m) every 25 cycles and its
 final strength. Then, as a control, one scripted s-bot driving at full speed into a wall
 at 45 and 80 degrees in each profile: its speed along the wall (m/s) from 3 to 6 s.
@@ -22,7 +23,7 @@ from sbot_drake.experiment2.postevaluate import fresh_seeds
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("network", nargs="?", default="experiments/ctrnn/run1")
+    parser.add_argument("network", nargs="?", default="experiments/engine_v1/ctrnn/post/run1/network.json")
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--cycles", type=int, default=200)
     args = parser.parse_args()
