@@ -184,6 +184,17 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
     again = {run["seed"]: run for run in json.loads((out / "report.json").read_text())["runs"]}
     assert again[5]["post"]["generation"] == generation + 1 and again[5]["post"]["profiles"]["fast"]["trials"] == 51
+    # A network from none of the runs (an archived run's, say) is listed on its own, not joined.
+    copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
+    copy["genotype"] = str(tmp_path / "archive" / "run5" / "network.json")
+    (tmp_path / "post" / "elsewhere").mkdir()
+    (tmp_path / "post" / "elsewhere" / "results.json").write_text(json.dumps(copy))
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    data = json.loads((out / "report.json").read_text())
+    assert [o["folder"] for o in data["other_post_evaluations"]] == [str(tmp_path / "post" / "elsewhere")]
+    assert {run["seed"]: run for run in data["runs"]}[5]["post"]["generation"] == generation + 1
+    text = (out / "report.md").read_text()
+    assert "## Post-evaluations of networks from outside these runs" in text and "post/elsewhere` |" in text
     capsys.readouterr()
     (tmp_path / "ga" / "run6" / "run.json").write_text("{broken")
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2

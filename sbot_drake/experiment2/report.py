@@ -9,6 +9,8 @@ simulated here:
 - a post-evaluation folder: `results.json`, whose "genotype" names the run folder (or the
   genotype file inside it) it evaluated, with the generation it came from; a run
   post-evaluated more than once is joined with the post-evaluation of its latest genotype.
+  A post-evaluation of a network from none of the runs (a network file elsewhere, e.g. an
+  archived run's re-evaluated with today's engine) is listed on its own.
 
 A run counts as successful when its post-evaluation in `fast` on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
@@ -73,6 +75,8 @@ class RunSummary:
 @dataclass
 class Report:
     runs: list[RunSummary] = field(default_factory=list)
+    # post-evaluations of networks from none of these runs (e.g. an archived run's, re-evaluated)
+    others: list[dict] = field(default_factory=list)
 
     def by_method(self, method: str) -> list[RunSummary]:
         return [run for run in self.runs if run.method == method]
@@ -176,32 +180,43 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
             results = _read_json(results_path)
             run = by_folder.get(_post_run_folder(results, results_path))
             generation = results.get("provenance", {}).get("generation")
-            if run is None or (run.post is not None and (generation is None or (run.post["generation"] or -1) > generation)):
-                continue  # not one of these runs, or an older genotype of a run post-evaluated later too
-            run.post = {
-                "folder": str(results_path.parent),
-                "generation": generation,
-                "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
-                                                                         "success_rate", "diverged", "phases")}
-                             for name, p in results["profiles"].items()},
-                "fig13_phases": results.get("fig13", {}).get("phases"),
-                "fig15": results.get("fig15", {}),
-                "current": _same_network(results_path.parent / "network.json", Path(run.folder)),
-                "selected": results.get("selection", {}).get("chosen"),
-            }
+            if run is None:
+                report.others.append(_post_summary(results, results_path))  # a network from elsewhere
+                continue
+            if run.post is not None and (generation is None or (run.post["generation"] or -1) > generation):
+                continue  # an older genotype of a run post-evaluated later too
+            run.post = _post_summary(results, results_path)
+            run.post["current"] = _same_network(results_path.parent / "network.json", Path(run.folder))
             run.verdict = verdict(run.post, finished=run.generations_done >= run.generations_planned)
     return report, histories
 
 
-def _disassembly_cell(best) -> str:
+def _post_summary(results: dict, results_path: Path) -> dict:
+    """What the report keeps of one post-evaluation's results.json."""
+    provenance = results.get("provenance", {})
+    return {
+        "folder": str(results_path.parent),
+        "generation": provenance.get("generation"),
+        "origin": provenance.get("candidate") or provenance.get("run") or results.get("genotype"),
+        "engine_version": results.get("engine_version"),
+        "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
+                                                                 "success_rate", "diverged", "phases")}
+                     for name, p in results["profiles"].items()},
+        "fig13_phases": results.get("fig13", {}).get("phases"),
+        "fig15": results.get("fig15", {}),
+        "selected": results.get("selection", {}).get("chosen"),
+    }
+
+
+def _disassembly_cell(post: dict | None) -> str:
     """The paper-vs-ours cell for disassembly: Fig. 15's trial ('yes', 'no' or 'not tested'
     when the s-bots never reached the second high area connected) and, where measured, how
     many of the fresh trials in Fig. 14's corridor reached that area and disassembled there."""
     from sbot_drake.experiment2.postevaluate import disassembly_verdict
 
-    if not best or not best.post.get("fig15"):
+    if not post or not post.get("fig15"):
         return "-"
-    fig15 = best.post["fig15"]
+    fig15 = post["fig15"]
     cell = f"Fig. 15: {disassembly_verdict(fig15)}"
     many = fig15.get("trials")
     if many:
@@ -284,7 +299,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
             in_fig13 = (best.post.get("fig13_phases") or {}).get(phase)
             ours = f"{_percent(share)} of fresh trials; Fig. 13: {'yes' if in_fig13 else 'no'}"
         lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
-    lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | {_disassembly_cell(best)} |")
+    lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | {_disassembly_cell(best.post if best else None)} |")
     examples = fig12_examples(report)
     lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed}: {run.verdict})"
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
@@ -304,6 +319,19 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                 lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {p['trials']} | "
                              f"{p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
                              + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
+    if report.others:
+        lines += ["", "## Post-evaluations of networks from outside these runs", "",
+                  "| folder | network | engine version | profile | trials | mean F (standard error) | success | diverged | "
+                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + " | disassembly |",
+                  "|---|---|---|---|---|---|---|---|" + "---|" * len(PHASES) + "---|"]
+        for other in report.others:
+            for name, p in other["profiles"].items():
+                se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
+                lines.append(f"| `{other['folder']}` | {other['origin']} (generation {other['generation']}) | "
+                             f"{other['engine_version'] or '-'} | {name} | {p['trials']} | {p['mean_fitness']:.3f}{se} | "
+                             f"{_percent(p['success_rate'])} | {p['diverged']} | "
+                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES)
+                             + f" | {_disassembly_cell(other)} |")
     if comparison:
         lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
                   "| seed | generations | GA best F | CMA-ES best F |", "|---|---|---|---|"]
@@ -345,7 +373,7 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     comparison = _methods_at_equal_generations(report, histories)
     data = {"paper": {**PAPER, "phases": list(PHASES)}, "success_rate": SUCCESS_RATE,
             "min_success_trials": MIN_SUCCESS_TRIALS, "runs": [asdict(run) for run in report.runs],
-            "ga_vs_cmaes": comparison}
+            "ga_vs_cmaes": comparison, "other_post_evaluations": report.others}
     atomic_write_text(out / "report.json", json.dumps(data, indent=1) + "\n")
     atomic_write_text(out / "report.md", render_markdown(report, comparison))
     plot_runs(report, histories, out / "fig12_runs.png")
