@@ -170,7 +170,7 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     text = (out / "report.md").read_text()
     assert "| successful runs | 2 of 10 |" in text and "GA and CMA-ES" in text
     disassembly_row = next(line for line in text.splitlines() if line.startswith("| disassembly"))
-    assert "Fig. 15: " in disassembly_row and "of 2 trials in Fig. 14's corridor" in disassembly_row
+    assert "Fig. 15: " in disassembly_row and "of 2 trials reached the second high area" in disassembly_row
     assert (out / "fig12_runs.png").stat().st_size > 1000
     # Two post-evaluations of one run: the one of its latest genotype is reported,
     # whichever folder name sorts last.

@@ -197,7 +197,8 @@ def _post_summary(results: dict, results_path: Path) -> dict:
     return {
         "folder": str(results_path.parent),
         "generation": provenance.get("generation"),
-        "origin": provenance.get("candidate") or provenance.get("run") or results.get("genotype"),
+        "genotype": results.get("genotype"),  # what the command was given
+        "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
         "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
                                                                  "success_rate", "diverged", "phases")}
@@ -220,8 +221,9 @@ def _disassembly_cell(post: dict | None) -> str:
     cell = f"Fig. 15: {disassembly_verdict(fig15)}"
     many = fig15.get("trials")
     if many:
-        cell += (f"; a connection released there in {many['disassembled']} of {many['n']} trials in Fig. 14's corridor, "
-                 f"all three apart in {many.get('all_free', '-')} ({many['reached']} reached the second high area connected)")
+        cell += (f"; in Fig. 14's corridor, {many['reached']} of {many['n']} trials reached the second high area "
+                 f"connected, a connection was released there in {many['disassembled']}, the swarm-bot came wholly "
+                 f"apart in {many.get('all_free', '-')}")
     return cell
 
 
@@ -321,17 +323,17 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                              + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
-                  "| folder | network | engine version | profile | trials | mean F (standard error) | success | diverged | "
-                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + " | disassembly |",
-                  "|---|---|---|---|---|---|---|---|" + "---|" * len(PHASES) + "---|"]
+                  "| folder | network | engine version of the post-evaluation | profile | trials | mean F (standard error) "
+                  "| success | diverged | " + " | ".join(phase.replace("_", " ") for phase in PHASES) + " |",
+                  "|---|---|---|---|---|---|---|---|" + "---|" * len(PHASES)]
         for other in report.others:
+            network = f"`{other['genotype']}`" + (f" ({other['candidate']})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
                 se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
-                lines.append(f"| `{other['folder']}` | {other['origin']} (generation {other['generation']}) | "
-                             f"{other['engine_version'] or '-'} | {name} | {p['trials']} | {p['mean_fitness']:.3f}{se} | "
-                             f"{_percent(p['success_rate'])} | {p['diverged']} | "
-                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES)
-                             + f" | {_disassembly_cell(other)} |")
+                lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | {name} | "
+                             f"{p['trials']} | {p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
+                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
+        lines += [""] + [f"- `{other['folder']}`, disassembly: {_disassembly_cell(other)}." for other in report.others]
     if comparison:
         lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
                   "| seed | generations | GA best F | CMA-ES best F |", "|---|---|---|---|"]
