@@ -317,10 +317,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                   "|---|---|---|---|---|---|---|" + "---|" * len(PHASES)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
-                se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
-                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {p['trials']} | "
-                             f"{p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
-                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
+                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {_profile_cells(p)} |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
                   "| folder | network | engine version of the post-evaluation | profile | trials | mean F (standard error) "
@@ -329,10 +326,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         for other in report.others:
             network = f"`{other['genotype']}`" + (f" ({other['candidate']})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
-                se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
                 lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | {name} | "
-                             f"{p['trials']} | {p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
-                             + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + " |")
+                             f"{_profile_cells(p)} |")
         lines += [""] + [f"- `{other['folder']}`, disassembly: {_disassembly_cell(other)}." for other in report.others]
     if comparison:
         lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
@@ -340,6 +335,14 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         lines += [f"| {row['seed']} | {row['generations']} | {row['ga_best']:.3f} | {row['cmaes_best']:.3f} |"
                   for row in comparison]
     return "\n".join(lines) + "\n"
+
+
+def _profile_cells(p: dict) -> str:
+    """One profile's post-evaluation as table cells: trials, mean F (standard error), success,
+    diverged, and the share of trials showing each phase."""
+    se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
+    return (f"{p['trials']} | {p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
+            + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES))
 
 
 def _best_post_evaluated(report: Report) -> RunSummary | None:
