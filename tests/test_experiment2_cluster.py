@@ -41,6 +41,7 @@ def test_cluster_agrees_with_the_batched_engine(cluster):
         np.testing.assert_array_equal(alone.x_i, batched.x_i)  # same placement from the seed
         # same sensors, network and servos; the traction read and turret timing differ
         assert np.abs(alone.trace["x"] - batched.trace["x"]).max() < 0.05
+        assert np.abs(np.angle(np.exp(1j * (alone.trace["yaw"] - batched.trace["yaw"])))).max() < 0.05  # rad
         assert alone.fitness == pytest.approx(batched.fitness, abs=0.02)
 
 

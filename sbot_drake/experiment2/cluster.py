@@ -50,8 +50,8 @@ class ClusterCorridor:
 
     def run(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None) -> TrialOutcome:
         """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
-        (the seed's: low from x_Gamma). The outcome's trace has x, y, e, grips, speaker and
-        gamma per cycle, as the batched engine's."""
+        (the seed's: low from x_Gamma). The outcome's trace has x, y, yaw (chassis heading,
+        rad, wrapped), e, grips, speaker and gamma per cycle, as the batched engine's."""
         setup = corridor.draw_trial(seed, self.n)
         areas = setup.zones() if zones is None else zones
         self.runner.set_zones([(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in areas])
@@ -73,7 +73,7 @@ class ClusterCorridor:
         c = _largest_group(record.final_edges, self.n)
         grips = np.where(record.gripper[:, :, 0] == GripperStatus.CONNECTED, record.gripper[:, :, 1], -1).astype(int)
         gamma = np.array([[next((t for a, b, t in reversed(areas) if a <= xi < b), 1) for xi in row] for row in x], dtype=float)
-        trace = dict(x=x, y=record.poses[:, :, 1], e=e, grips=grips, speaker=record.commands[:, :, 6] > 0.5, gamma=gamma)
+        trace = dict(x=x, y=record.poses[:, :, 1], yaw=record.poses[:, :, 2], e=e, grips=grips, speaker=record.commands[:, :, 6] > 0.5, gamma=gamma)
         fitness = 0.0 if diverged else trial_fitness(d, e_final, c)
         return TrialOutcome(seed, None, fitness, d, e_final, c, x_i, x[-1], setup.x_gamma,
                             record.status, record.failure, trace)

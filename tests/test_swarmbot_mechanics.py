@@ -1,0 +1,38 @@
+"""A swarm-bot's mechanics across profiles (sbot_drake/experiment2/swarmbot_mechanics.py,
+README: the 3d transfer gap). Straight pulls agree between `fast` and `3d`; members pulling
+across the swarm-bot's motion are resisted far more by 3d's wheels (Coulomb friction
+sideways) than by the planar servos (the drive's slope sideways). The second test pins that
+known gap: if it fails, the gap has changed and the README's note must be measured again."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sbot_drake import params
+from sbot_drake.experiment2.swarmbot_mechanics import PATTERNS, assembled_motion, pull
+
+
+@pytest.mark.parametrize("name", ["aligned", "dragged", "tug"])
+def test_straight_pulls_agree_between_fast_and_3d(name):
+    fast, three_d = pull(PATTERNS[name], "fast"), pull(PATTERNS[name], "3d")
+    assert fast.connections == three_d.connections == 2
+    assert three_d.speed == pytest.approx(fast.speed, rel=0.03)
+    assert fast.speed > 0.05
+
+
+def test_members_pulling_sideways_are_resisted_more_in_3d():
+    fast, three_d = pull(PATTERNS["fan"], "fast"), pull(PATTERNS["fan"], "3d")
+    np.testing.assert_allclose(three_d.headings, fast.headings, atol=3.0)  # the same formation in both
+    assert fast.speed > 0.8 * params.MAX_LINEAR_SPEED
+    assert three_d.speed < 0.8 * fast.speed
+
+
+def test_assembled_motion_on_a_hand_made_trace():
+    T = 6
+    x = np.tile(np.arange(T)[:, None] * 0.01, (1, 3)) - np.array([0.0, 0.12, 0.24])  # 0.1 m/s along x
+    grips = np.full((T, 3), -1)
+    grips[3:, 1], grips[3:, 2] = 0, 1  # one swarm-bot from cycle 3
+    yaw = np.tile(np.radians([10.0, 170.0, -120.0]), (T, 1))  # 10, 10 (backwards), 60 deg off the axis
+    speed, angle = assembled_motion(dict(x=x, y=np.full((T, 3), 0.5), yaw=yaw, grips=grips))
+    np.testing.assert_allclose(speed, np.full(3, 0.1))
+    np.testing.assert_allclose(angle, np.tile([10.0, 10.0, 60.0], 3), atol=1e-9)
