@@ -30,8 +30,8 @@ from sbot_drake import params
 from sbot_drake.experiment2.cluster import ClusterCorridor
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.postevaluate import fresh_seeds
-from sbot_drake.experiment2.swarmbot_mechanics import DURATION, MEASURE_FROM, PATTERNS, PROFILES, assembled_motion, pull
+from sbot_drake.experiment2.postevaluate import fresh_seeds, swarmbot_motion
+from sbot_drake.experiment2.swarmbot_mechanics import DURATION, MEASURE_FROM, PATTERNS, PROFILES, pull
 
 
 def scripted_chains() -> None:
@@ -57,16 +57,14 @@ def evolved_swarmbots(network: str, trials: int) -> None:
     cluster = ClusterCorridor("3d")
     outcomes["3d"] = [cluster.run(parameters, s) for s in seeds]
     for profile, runs in outcomes.items():
-        parts = [assembled_motion(o.trace) for o in runs]
-        speed = np.concatenate([p[0] for p in parts])
-        angle = np.concatenate([p[1] for p in parts])
-        if not speed.size:
+        motion = swarmbot_motion(runs)
+        if not motion["cycles"]:
             print(f"  {profile}: no swarm-bot of three")
             continue
-        print(f"  {profile}: {sum(1 for p in parts if p[0].size)} trials with one, {speed.size} cycles; speed mean "
-              f"{speed.mean():.4f}, over 1 cm/s in {(speed > 0.01).mean():.0%} of the cycles; treel axis median "
-              f"{np.median(angle):.1f} deg (quartiles {np.percentile(angle, 25):.1f}, {np.percentile(angle, 75):.1f}), "
-              f"over 30 deg {(angle > 30).mean():.0%}")
+        low, high = motion["axis_quartiles_deg"]
+        print(f"  {profile}: {motion['trials']} trials with one, {motion['cycles']} cycles; speed mean "
+              f"{motion['mean_speed']:.4f}, over 1 cm/s in {motion['moving_share']:.0%} of the cycles; treel axis median "
+              f"{motion['axis_median_deg']:.1f} deg (quartiles {low:.1f}, {high:.1f})")
 
 
 def main() -> None:

@@ -108,6 +108,7 @@ def test_postevaluate_command(tmp_path, capsys):
     assert len((out / "trials_fast.csv").read_text().splitlines()) == 4
     assert len((out / "fig15_trials.csv").read_text().splitlines()) == 4  # min(FIG15_TRIALS, --trials) seeds
     assert results["fig15"]["trials"]["n"] == 3 and "reached" in results["fig15"]
+    assert {"trials", "cycles"} <= set(results["profiles"]["fast"]["swarmbot"])
     assert main(["postevaluate-ctrnn", str(genotype), "--out", str(out), "--trials", "3"]) == 2
     assert "exists" in capsys.readouterr().err
     assert main(["postevaluate-ctrnn", str(tmp_path / "none.json"), "--out", str(tmp_path / "x")]) == 2

@@ -27,12 +27,34 @@ def test_members_pulling_sideways_are_resisted_more_in_3d():
     assert three_d.speed < 0.8 * fast.speed
 
 
-def test_assembled_motion_on_a_hand_made_trace():
-    T = 6
+def hand_made_trace(T=6):
+    """Three s-bots moving at 0.1 m/s along x, one swarm-bot from cycle 3, their treel axes
+    10, 10 (driving backwards) and 60 deg off the corridor's axis."""
     x = np.tile(np.arange(T)[:, None] * 0.01, (1, 3)) - np.array([0.0, 0.12, 0.24])  # 0.1 m/s along x
     grips = np.full((T, 3), -1)
     grips[3:, 1], grips[3:, 2] = 0, 1  # one swarm-bot from cycle 3
-    yaw = np.tile(np.radians([10.0, 170.0, -120.0]), (T, 1))  # 10, 10 (backwards), 60 deg off the axis
-    speed, angle = assembled_motion(dict(x=x, y=np.full((T, 3), 0.5), yaw=yaw, grips=grips))
+    yaw = np.tile(np.radians([10.0, 170.0, -120.0]), (T, 1))
+    return dict(x=x, y=np.full((T, 3), 0.5), yaw=yaw, grips=grips)
+
+
+def test_assembled_motion_on_a_hand_made_trace():
+    speed, angle = assembled_motion(hand_made_trace())
     np.testing.assert_allclose(speed, np.full(3, 0.1))
     np.testing.assert_allclose(angle, np.tile([10.0, 10.0, 60.0], 3), atol=1e-9)
+
+
+def test_post_evaluation_summarises_and_reports_swarmbot_motion():
+    from types import SimpleNamespace
+
+    from sbot_drake.experiment2.postevaluate import swarmbot_motion
+    from sbot_drake.experiment2.report import _swarmbot_cell
+
+    apart = hand_made_trace()
+    apart["grips"] = np.full((6, 3), -1)
+    summary = swarmbot_motion([SimpleNamespace(trace=hand_made_trace()), SimpleNamespace(trace=apart)])
+    assert summary["trials"] == 1 and summary["cycles"] == 3
+    assert summary["mean_speed"] == pytest.approx(0.1) and summary["moving_share"] == 1.0
+    assert summary["axis_median_deg"] == pytest.approx(10.0)
+    assert _swarmbot_cell(summary) == "10.0 cm/s, 100% of its cycles, 10 deg (1 trials)"
+    assert _swarmbot_cell(swarmbot_motion([SimpleNamespace(trace=apart)])) == "none formed"
+    assert _swarmbot_cell(None) == "-"  # a post-evaluation made before this was recorded

@@ -106,7 +106,28 @@ def summarise(outcomes) -> dict:
         "success_rate": float(np.mean([success(o) for o in outcomes])),
         "diverged": sum(o.status != "ok" for o in outcomes),
         "phases": {name: float(np.mean([f[name] for f in found])) for name in PHASES},
+        "swarmbot": swarmbot_motion(outcomes),
     }
+
+
+def swarmbot_motion(outcomes) -> dict:
+    """How the trials' swarm-bots of three move (experiment2/swarmbot_mechanics.py,
+    assembled_motion): trials with one, cycles assembled, its mean speed (m/s), the share of
+    those cycles in which it moves faster than 1 cm/s, and the median and quartiles of the
+    chassis' treel axes against the corridor's axis (deg in [0, 90]). A network whose
+    members pull far off the axis moves in `fast` and stalls on wheels (README, the 3d
+    transfer gap)."""
+    from sbot_drake.experiment2.swarmbot_mechanics import assembled_motion
+
+    parts = [assembled_motion(o.trace) for o in outcomes]
+    speed = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
+    angle = np.concatenate([p[1] for p in parts]) if parts else np.zeros(0)
+    summary = {"trials": sum(1 for p in parts if p[0].size), "cycles": int(speed.size)}
+    if speed.size:
+        summary.update(mean_speed=float(speed.mean()), moving_share=float(np.mean(speed > 0.01)),
+                       axis_median_deg=float(np.median(angle)),
+                       axis_quartiles_deg=[float(np.percentile(angle, 25)), float(np.percentile(angle, 75))])
+    return summary
 
 
 def _fmt(value) -> str:

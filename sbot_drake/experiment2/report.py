@@ -313,16 +313,16 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     if any(run.post for run in report.runs):
         lines += ["", "## Post-evaluations and transfer (evolved in fast; fresh trials per profile)", "",
                   "| run | generation | profile | trials | mean F (standard error) | success | diverged | "
-                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + " |",
-                  "|---|---|---|---|---|---|---|" + "---|" * len(PHASES)]
+                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | {SWARMBOT_HEADER} |",
+                  "|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 1)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
                 lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {_profile_cells(p)} |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
                   "| folder | network | engine version of the post-evaluation | profile | trials | mean F (standard error) "
-                  "| success | diverged | " + " | ".join(phase.replace("_", " ") for phase in PHASES) + " |",
-                  "|---|---|---|---|---|---|---|---|" + "---|" * len(PHASES)]
+                  "| success | diverged | " + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | {SWARMBOT_HEADER} |",
+                  "|---|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 1)]
         for other in report.others:
             network = f"`{other['genotype']}`" + (f" ({other['candidate']})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
@@ -337,12 +337,25 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+SWARMBOT_HEADER = "swarm-bot of three: speed, moving, treel axis off x (median)"
+
+
 def _profile_cells(p: dict) -> str:
     """One profile's post-evaluation as table cells: trials, mean F (standard error), success,
-    diverged, and the share of trials showing each phase."""
+    diverged, the share of trials showing each phase, and how its swarm-bots of three move
+    ('-' for post-evaluations made before it was recorded)."""
     se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
     return (f"{p['trials']} | {p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
-            + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES))
+            + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + f" | {_swarmbot_cell(p.get('swarmbot'))}")
+
+
+def _swarmbot_cell(swarmbot: dict | None) -> str:
+    if swarmbot is None:
+        return "-"
+    if not swarmbot.get("cycles"):
+        return "none formed"
+    return (f"{100 * swarmbot['mean_speed']:.1f} cm/s, {_percent(swarmbot['moving_share'])} of its cycles, "
+            f"{swarmbot['axis_median_deg']:.0f} deg ({swarmbot['trials']} trials)")
 
 
 def _best_post_evaluated(report: Report) -> RunSummary | None:
