@@ -60,3 +60,20 @@ def test_numba_cache_is_named_by_the_source_digest(tmp_path):
     (tmp_path / "b.py").write_text("y = 3\n")  # a constant another kernel compiles in
     assert source_digest(tmp_path) != before
     assert CACHE_DIR.endswith(f"numba-{source_digest()}")
+
+
+def test_stale_numba_caches_of_other_versions_are_pruned(tmp_path):
+    import os
+    import time
+
+    from sbot_drake.kernels import prune_stale_caches
+
+    current, old, recent = (tmp_path / f"numba-{c * 16}" for c in "abc")
+    unrelated = tmp_path / "numba-not-a-digest"
+    for path in (current, old, recent, unrelated):
+        (path / "module").mkdir(parents=True)
+    month_ago = time.time() - 30 * 86400
+    for path in (current, old, unrelated):
+        os.utime(path, (month_ago, month_ago))
+    assert prune_stale_caches(str(current), max_age_days=7) == [str(old)]
+    assert current.is_dir() and recent.is_dir() and unrelated.is_dir() and not old.exists()

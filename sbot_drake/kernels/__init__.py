@@ -21,6 +21,9 @@ worker processes do not recompile, and stays readable Python.
 """
 import hashlib
 import os
+import re
+import shutil
+import time
 from pathlib import Path
 
 import numba
@@ -44,9 +47,35 @@ def source_digest(root: Path = PACKAGE) -> str:
 # old turret formula. So the cache lives in a directory named by the digest of the whole
 # package's source: any change to it compiles afresh (about 14 s for Experiment 2's
 # kernels), and every process of one code version shares one cache. NUMBA_CACHE_DIR, if
-# set, is the parent instead of sbot_drake/__pycache__.
+# set, is the parent instead of sbot_drake/__pycache__. Other versions' caches are removed
+# once untouched for STALE_CACHE_DAYS (prune_stale_caches, at import).
 CACHE_DIR = os.path.join(os.environ.get("NUMBA_CACHE_DIR") or str(PACKAGE / "__pycache__"), f"numba-{source_digest()}")
 numba.config.CACHE_DIR = CACHE_DIR
+STALE_CACHE_DAYS = 7  # other versions' caches untouched this long are removed
+
+
+def prune_stale_caches(cache_dir: str = CACHE_DIR, max_age_days: float = STALE_CACHE_DAYS) -> list[str]:
+    """Remove the sibling `numba-<digest>` directories of `cache_dir` (other source
+    versions' caches, about 1-2 MB each) not modified for `max_age_days`; `cache_dir`
+    itself is kept. Returns the removed paths. A process of another version that still
+    uses a removed cache only compiles again."""
+    parent, keep = Path(cache_dir).parent, Path(cache_dir).name
+    if not parent.is_dir():
+        return []
+    cutoff = time.time() - max_age_days * 86400
+    removed = []
+    for path in parent.iterdir():
+        if path.name != keep and re.fullmatch(r"numba-[0-9a-f]{16}", path.name) and path.is_dir():
+            try:
+                if path.stat().st_mtime < cutoff:
+                    shutil.rmtree(path)
+                    removed.append(str(path))
+            except OSError:  # another process removed it first, or it is not ours to remove
+                pass
+    return removed
+
+
+prune_stale_caches()
 
 # Compile once, cache on disk, no Python objects inside, no fast-math: results must equal,
 # bit for bit, whatever the number of robots passed (each robot's arithmetic is the same).
