@@ -305,3 +305,42 @@ def test_connection_graph_is_a_diagram_output_at_every_step():
     connections = runner.simulation.connections
     targets = connections.GetOutputPort("targets").Eval(connections.GetMyContextFromRoot(runner.context))
     assert list(targets) == [1, 2, -1]
+
+
+def test_no_two_sbots_grip_each_other():
+    from sbot_drake.actuators.gripper import refuse_mutual_grips
+
+    O, C, E = float(GripperStatus.OPEN), float(GripperStatus.CONNECTED), float(GripperStatus.CLOSED_EMPTY)
+    # 0 and 1 face each other and both close in the same instant: the first in order holds
+    before = np.array([[O, -1], [O, -1], [O, -1]])
+    after = np.array([[C, 1], [C, 0], [O, -1]])
+    assert refuse_mutual_grips(before, after, [0, 1]) == [1]
+    np.testing.assert_array_equal(after, [[C, 1], [E, -1], [O, -1]])
+    # 2 already holds 1: 1 cannot grip 2 back, but may grip the prey (index 3) or 0
+    before = np.array([[O, -1], [O, -1], [C, 1]])
+    after = np.array([[O, -1], [C, 2], [C, 1]])
+    assert refuse_mutual_grips(before, after, [1]) == [1]
+    for target in (3, 0):
+        after = np.array([[O, -1], [C, target], [C, 1]])
+        assert refuse_mutual_grips(before, after, [1]) == []
+    # 1 releases 0 in this instant while 0 grips 1: 0 comes first and sees 1's hold as it
+    # was before the instant (the batched engine's order), so it is refused this instant
+    before = np.array([[O, -1], [C, 0], [O, -1]])
+    after = np.array([[C, 1], [O, -1], [O, -1]])
+    assert refuse_mutual_grips(before, after, [0, 1]) == [0]
+
+
+def test_two_sbots_facing_each_other_and_closing_together_make_one_connection():
+    text = f"""
+profile: planar
+duration: 0.5
+noise: false
+robots:
+  - {{x: 0, y: 0, yaw_deg: 0, controller: {{schedule: [{{t: 0, gripper: close}}]}}}}
+  - {{x: {GRIP_DISTANCE}, y: 0, yaw_deg: 180, controller: {{schedule: [{{t: 0, gripper: close}}]}}}}
+"""
+    from sbot_drake.scenario import parse_scenario
+
+    record = TrialRunner(parse_scenario(text, "<facing pair>")).run()
+    assert record.final_edges == [(0, 1)]
+    assert (0.0, 1, "miss", -1) in record.events

@@ -80,6 +80,28 @@ def next_gripper_state(status: GripperStatus, target: int, close: bool, scene: S
     return status, target
 
 
+def refuse_mutual_grips(before: np.ndarray, after: np.ndarray, active) -> list[int]:
+    """No two s-bots grip each other (docs/CHOICES.md, Experiment 2's gripper row; the
+    batched engine's fleet kernel applies the same rule): going through the grippers
+    `active` (indices, in order), a new connection of gripper i to a robot j that holds i
+    is refused. j's hold is its decision of this instant if j came before i, else its
+    state before (`before`, `after`: (N, 2) [status, target] around this instant's
+    decisions; a target N is the prey, which grips nothing). A refused gripper closes on
+    nothing (CLOSED_EMPTY) and is open and ready again at the next instant. `after` is
+    corrected in place; returns the refused indices."""
+    refused = []
+    n = len(after)
+    for i in active:
+        status, target = int(after[i, 0]), int(after[i, 1])
+        if status != GripperStatus.CONNECTED or not 0 <= target < n or int(before[i, 0]) == GripperStatus.CONNECTED:
+            continue
+        holder = after[target] if target < i else before[target]
+        if int(holder[0]) == GripperStatus.CONNECTED and int(holder[1]) == i:
+            after[i] = (float(GripperStatus.CLOSED_EMPTY), float(NO_TARGET))
+            refused.append(i)
+    return refused
+
+
 def idle_grippers(statuses: np.ndarray, commands: np.ndarray) -> np.ndarray:
     """(N,) bool: grippers whose update would change nothing (open and told to stay open);
     `statuses` (N, 2) [status, target], `commands` (N, NUM_COMMANDS)."""
@@ -245,7 +267,11 @@ class GripperPhysics:
         before = self.statuses(root_context)
         active = np.flatnonzero(~idle_grippers(before, commands)).tolist()
         update_together([self.grippers[i] for i in active], root_context)
-        return copy_requests(self.welds, root_context, self._applied, before, self.statuses(root_context), active)
+        after = self.statuses(root_context)
+        for i in refuse_mutual_grips(before, after, active):
+            gripper = self.grippers[i]
+            gripper.GetMyMutableContextFromRoot(root_context).get_mutable_discrete_state(gripper.state_index).SetFromVector(after[i])
+        return copy_requests(self.welds, root_context, self._applied, before, after, active)
 
 
 def copy_requests(welds: Welds, root_context, applied: list, before: np.ndarray, after: np.ndarray, active) -> list[tuple]:

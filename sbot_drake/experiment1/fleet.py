@@ -15,8 +15,9 @@ cluster's order:
      whose Algorithm II reads them (transport.reads_torques), the motor readings from the
      plant's net actuation (sensors/torque.torque_readings);
   3. per robot `modular_step` (Algorithm I or II on its ModuleState), the commands;
-  4. per robot the gripper's decision on the new commands (next_gripper_state) and the
-     turret's mode (free when commanded free).
+  4. per robot the gripper's decision on the new commands (next_gripper_state; no two
+     s-bots grip each other: refuse_mutual_grips) and the turret's mode (free when
+     commanded free).
 The weld, lock and collision-filter changes the new gripper and turret states ask for are
 context data that only code outside the diagram may change: the engine copies them.
 
@@ -35,7 +36,7 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from sbot_drake import params
-from sbot_drake.actuators.gripper import idle_grippers, light_barrier, next_gripper_state
+from sbot_drake.actuators.gripper import idle_grippers, light_barrier, next_gripper_state, refuse_mutual_grips
 from sbot_drake.controllers.assembly import NUM_WEIGHTS, STATE_SIZE, Mode, ModuleState, Percepts
 from sbot_drake.controllers.base import make_commands
 from sbot_drake.controllers.modular import action_commands, modular_step
@@ -154,6 +155,7 @@ class ModularFleet(LeafSystem):
                 status, target = old["gripper"][s * n + i]
                 close = new_commands[i, Command.GRIPPER_CLOSE] > 0.5
                 gripper[s * n + i] = next_gripper_state(GripperStatus(int(status)), int(target), close, scene, i)
+            refuse_mutual_grips(old["gripper"][rows], gripper[rows], np.flatnonzero(~idle).tolist())
             free[rows] = new_commands[:, Command.TURRET_FREE] > 0.5
             steps[s] = step + 1
         state.get_mutable_discrete_state(self.commands).SetFromVector(commands.reshape(-1))
