@@ -13,8 +13,10 @@ def _figure(width=7.0, height=4.0):
 
 
 def plot_fig12(history, path, title: str = "Experiment 2") -> Path:
-    """Fig. 12: best fitness and mean fitness of the population per generation. (Our mean
-    is not rescaled: F already lies in [0, 1].)"""
+    """Fig. 12: best fitness and mean fitness of the population per generation. The paper
+    plots a "normalized" mean without saying how it normalised; ours is the plain mean, on
+    F's own scale (at most 1; below 0 only for s-bots that end behind their start, Eq. 5),
+    the same axis as the best (docs/CHOICES.md, "Fig. 12")."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure = _figure()
