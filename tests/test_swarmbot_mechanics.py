@@ -57,4 +57,6 @@ def test_post_evaluation_summarises_and_reports_swarmbot_motion():
     assert summary["axis_median_deg"] == pytest.approx(10.0)
     assert _swarmbot_cell(summary) == "10.0 cm/s, 100% of its cycles, 10 deg (1 trials)"
     assert _swarmbot_cell(swarmbot_motion([SimpleNamespace(trace=apart)])) == "none formed"
+    # a trial whose solver failed has no trace (engine._after_solver_failure): it counts as none
+    assert swarmbot_motion([SimpleNamespace(trace={}), SimpleNamespace(trace=hand_made_trace())])["trials"] == 1
     assert _swarmbot_cell(None) == "-"  # a post-evaluation made before this was recorded

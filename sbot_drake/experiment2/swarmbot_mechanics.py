@@ -85,7 +85,10 @@ def assembled_motion(trace) -> tuple[np.ndarray, np.ndarray]:
     """Over the cycles of `trace` (a TrialOutcome's: x, y, yaw, grips per cycle) in which the
     three s-bots are one swarm-bot (two connections): ((K,) its centre's speed from the
     cycle before, m/s; (3K,) each chassis' treel axis against the corridor's axis x, deg
-    folded to [0, 90]: driving backwards along x counts as aligned)."""
+    folded to [0, 90]: driving backwards along x counts as aligned). Empty for a trial
+    without a trace (one whose solver failed before its first cycle was recorded)."""
+    if not trace or len(trace.get("x", ())) == 0:
+        return np.zeros(0), np.zeros(0)
     connections = (np.asarray(trace["grips"]) >= 0).sum(axis=1)
     centre = np.stack([np.asarray(trace["x"]).mean(axis=1), np.asarray(trace["y"]).mean(axis=1)], axis=1)
     speed = np.r_[0.0, np.hypot(*np.diff(centre, axis=0).T) / params.CONTROL_PERIOD]
