@@ -163,6 +163,7 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     fitness = (tmp_path / "ga" / "run5" / "fitness.csv").read_text().splitlines()[1:]
     assert runs["ga", 5]["best_ever"] == max(float(row.split(",")[1]) for row in fitness)
     assert runs["ga", 5]["generations_done"] == 2 and runs["ga", 5]["post"]["profiles"]["fast"]["trials"] == 2
+    assert "cycles" in runs["ga", 5]["post"]["profiles"]["fast"]["swarmbot"]  # carried into the report
     assert runs["ga", 5]["post"]["current"] is True  # the post-evaluated network is the run's best
     assert "yes (" in (out / "report.md").read_text() and "the run's current best" in (out / "report.md").read_text()
     assert runs["ga", 5]["verdict"].startswith("provisional") and runs["ga", 6]["verdict"] == "not post-evaluated"

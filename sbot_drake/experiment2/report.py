@@ -201,7 +201,7 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
         "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
-                                                                 "success_rate", "diverged", "phases")}
+                                                                 "success_rate", "diverged", "phases", "swarmbot")}
                      for name, p in results["profiles"].items()},
         "fig13_phases": results.get("fig13", {}).get("phases"),
         "fig15": results.get("fig15", {}),
