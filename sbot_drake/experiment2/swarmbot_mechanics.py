@@ -17,10 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from sbot_drake import params
+from sbot_drake.experiment1.calibration import GRIP_DISTANCE  # m: gripper centre to the gripped s-bot's centre
 from sbot_drake.scenario import parse_scenario
 from sbot_drake.trial import TrialRunner
 
-GRIP_DISTANCE = 2 * params.SBOT_RADIUS + 0.010  # m: gripper centre to the gripped s-bot's centre (as calibration.py's)
 FULL = params.WHEEL_SPEED_LIMIT  # rad/s
 FREE, TURN, START, MEASURE_FROM, DURATION = 0.3, 0.5, 3.0, 5.0, 12.0  # s
 TURN_RATE = params.WHEEL_RADIUS * 2 * FULL / params.AXLE_TRACK  # rad/s: on the spot at full treel speed
