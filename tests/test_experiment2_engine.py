@@ -2,6 +2,8 @@
 connects and releases from the network's output, turret modes, strength stops the wheels."""
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 import pytest
 from conftest import FailingSimulator
@@ -9,6 +11,7 @@ from conftest import FailingSimulator
 from sbot_drake import params
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 from sbot_drake.experiment2.genotype import ENCODING, GRIPPER, LEFT_WHEEL, RIGHT_WHEEL, SPEAKER, CtrnnParameters, decode_genotype
+from sbot_drake.experiment2.postevaluate import _write_trials
 from sbot_drake.kernels.ctrnn import NEURONS
 
 N = NEURONS
@@ -136,7 +139,7 @@ def test_loudspeaker_heard_by_the_others(engine):
     assert inputs[2, 0, 4] > 0.5  # robot 0's front microphone hears robot 1 ahead
 
 
-def test_a_solver_failure_reruns_the_trials_alone_and_names_the_one_that_failed(engine, monkeypatch):
+def test_a_solver_failure_reruns_the_trials_alone_and_names_the_one_that_failed(engine, monkeypatch, tmp_path):
     rng = np.random.default_rng(12)
     tasks = [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=60 + k, cycles=20, label=k) for k in range(4)]
     expected = engine.run(tasks)
@@ -156,3 +159,9 @@ def test_a_solver_failure_reruns_the_trials_alone_and_names_the_one_that_failed(
     alone = engine.run([tasks[1]])[0]
     assert (alone.status, alone.fitness, alone.label) == ("diverged", 0.0, 1)
     assert alone.failure.startswith("solver failed: solver failed (injected")
+    # post-evaluation's trials CSV names the failure, so a diverged fresh trial can be looked into
+    path = tmp_path / "trials.csv"
+    _write_trials([alone], path)
+    with open(path, newline="") as stream:
+        (row,) = csv.DictReader(stream)
+    assert (row["status"], row["failure"]) == ("diverged", alone.failure)

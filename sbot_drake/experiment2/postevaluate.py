@@ -5,7 +5,8 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
     results.json        (a) per profile: mean fitness over fresh trials, how often all
                         three end assembled beyond x_Gamma ("success"), how often each phase
                         appears (experiment2/phases.py); (b), (c) summaries
-    trials_<profile>.csv  one row per fresh trial
+    trials_<profile>.csv  one row per fresh trial (a diverged one with its failure: the
+                        solver's message or the divergence check that flagged it)
     fig13.png           (b) one 1000-cycle trial: covered distance and strength per s-bot,
                         entries into the low temperature area marked (empty circles)
     fig15.png           (c) the corridor of Fig. 14 (high, low, high, low areas), 1250
@@ -137,12 +138,12 @@ def _fmt(value) -> str:
 def _write_trials(outcomes, path: Path) -> None:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
-        writer.writerow(["seed", "fitness", "success", "c", "x_gamma", "x_f", "e_final", "status"] + list(PHASES))
+        writer.writerow(["seed", "fitness", "success", "c", "x_gamma", "x_f", "e_final", "status"] + list(PHASES) + ["failure"])
         for o in outcomes:
             found = phases(o.trace)
             writer.writerow([o.seed, f"{o.fitness:.6f}", int(success(o)), o.c, f"{o.x_gamma:.3f}",
                              " ".join(f"{v:.3f}" for v in o.x_f), " ".join(f"{v:.3f}" for v in o.e), o.status]
-                            + [int(found[name]) for name in PHASES])
+                            + [int(found[name]) for name in PHASES] + [o.failure])
 
 
 def _plot_traces(outcome, path: Path, title: str, distance_to_bulbs: bool) -> None:
@@ -209,11 +210,11 @@ def _write_fig15_trials(outcomes, events, path: Path) -> None:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(["seed", "reached_second_high_connected", "disassembles", "first_release_cycle", "all_free", "c",
-                         "x_f", "status"])
+                         "x_f", "status", "failure"])
         for o, ev in zip(outcomes, events):
             writer.writerow([o.seed, int(ev["reached"]), int(ev["disassembles"]),
                              "" if ev["first_release"] is None else ev["first_release"], int(ev["all_free"]), o.c,
-                             " ".join(f"{v:.3f}" for v in o.x_f), o.status])
+                             " ".join(f"{v:.3f}" for v in o.x_f), o.status, o.failure])
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
