@@ -33,10 +33,16 @@ def swarm_sizes(grips: np.ndarray) -> np.ndarray:
     return np.array([largest_swarmbot(np.asarray(row, dtype=np.int64), 0, n) for row in grips])
 
 
+def has_cycles(trace) -> bool:
+    """Whether `trace` (a TrialOutcome's) recorded any cycle: a trial whose solver failed
+    before its first cycle was recorded has none (engine._after_solver_failure)."""
+    return bool(trace) and len(trace.get("x", ())) > 0
+
+
 def phases(trace: dict) -> dict[str, bool]:
     """Which of the four phases the trial shows (module docstring); none for a trial without
     a trace (one that diverged before its first cycle was recorded)."""
-    if not trace or len(trace.get("x", ())) == 0:
+    if not has_cycles(trace):
         return dict.fromkeys(PHASES, False)
     x, y, grips, speaker, gamma = (np.asarray(trace[k]) for k in ("x", "y", "grips", "speaker", "gamma"))
     n = x.shape[1]

@@ -18,6 +18,7 @@ import numpy as np
 
 from sbot_drake import params
 from sbot_drake.experiment1.calibration import GRIP_DISTANCE  # m: gripper centre to the gripped s-bot's centre
+from sbot_drake.experiment2.phases import has_cycles
 from sbot_drake.scenario import parse_scenario
 from sbot_drake.trial import TrialRunner
 
@@ -87,7 +88,7 @@ def assembled_motion(trace) -> tuple[np.ndarray, np.ndarray]:
     cycle before, m/s; (3K,) each chassis' treel axis against the corridor's axis x, deg
     folded to [0, 90]: driving backwards along x counts as aligned). Empty for a trial
     without a trace (one whose solver failed before its first cycle was recorded)."""
-    if not trace or len(trace.get("x", ())) == 0:
+    if not has_cycles(trace):
         return np.zeros(0), np.zeros(0)
     connections = (np.asarray(trace["grips"]) >= 0).sum(axis=1)
     centre = np.stack([np.asarray(trace["x"]).mean(axis=1), np.asarray(trace["y"]).mean(axis=1)], axis=1)
