@@ -70,7 +70,7 @@ def _evolve_command(out: Path, generations: int, resume=False):
             "--backend", "serial", "--scenes", "4", "--out", str(out)] + (["--resume"] if resume else [])
 
 
-def test_killed_evolution_resumes_bit_identically(tmp_path):
+def test_killed_or_stopped_evolution_resumes_bit_identically(tmp_path):
     whole = tmp_path / "whole"
     subprocess.run(_evolve_command(whole, 5), check=True, capture_output=True)
     broken = tmp_path / "broken"
@@ -85,6 +85,19 @@ def test_killed_evolution_resumes_bit_identically(tmp_path):
     subprocess.run(_evolve_command(broken, 5, resume=True), check=True, capture_output=True)
     assert (whole / "fitness.csv").read_text() == (broken / "fitness.csv").read_text()
     assert json.loads((whole / "best_genotype.json").read_text())["bits"] == json.loads((broken / "best_genotype.json").read_text())["bits"]
+    # SIGTERM (a session's or batch system's end): the command says so and exits 143; resume as before
+    stopped = tmp_path / "stopped"
+    process = subprocess.Popen(_evolve_command(stopped, 5), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    for line in process.stderr:
+        if "generation 2/5" in line:
+            time.sleep(0.3)
+            process.send_signal(signal.SIGTERM)
+            break
+    out, _ = process.communicate(timeout=120)
+    assert process.returncode == 143 and "stopped by SIGTERM during a generation" in out and "--resume" in out
+    assert 1 <= json.loads((stopped / "checkpoint.json").read_text())["generation"] < 4
+    subprocess.run(_evolve_command(stopped, 5, resume=True), check=True, capture_output=True)
+    assert (whole / "fitness.csv").read_text() == (stopped / "fitness.csv").read_text()
 
 
 def test_refuses_existing_run_bad_options_and_mismatched_resume(tmp_path, capsys):

@@ -11,11 +11,14 @@
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
 
 Exit status: 0 done; 2 bad input (an option value, a run folder that exists without
---resume, a corrupt or mismatched checkpoint): the message names it, nothing is written.
+--resume, a corrupt or mismatched checkpoint): the message names it, nothing is written;
+130 or 143 `evolve-ctrnn` stopped by SIGINT (Ctrl-C) or SIGTERM: it says so, the generation
+in progress is lost and every checkpoint stays as the last finished generation left it.
 One progress line per generation goes to stderr.
 """
 from __future__ import annotations
 
+import signal
 import sys
 from pathlib import Path
 
@@ -49,6 +52,7 @@ def _evolve_ctrnn(args) -> int:
     print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
           f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
+    previous = signal.signal(signal.SIGTERM, _interrupt_on_sigterm)
     try:
         if args.runs > 1:
             evolve_many(settings, args.runs, out, **options)
@@ -59,7 +63,20 @@ def _evolve_ctrnn(args) -> int:
             print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
     except TimeLimitReached as stop:
         print(stop, flush=True)
+    except KeyboardInterrupt as stop:
+        name = stop.args[0] if stop.args else "SIGINT"
+        print(f"stopped by {name} during a generation, which is lost; the checkpoints in {out} are those of the last "
+              "finished generation; continue with --resume", flush=True)
+        return 128 + signal.Signals[name].value
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     return 0
+
+
+def _interrupt_on_sigterm(signum, frame):
+    """SIGTERM (a batch system's or a session's end) stops an evolution as Ctrl-C does, so that
+    its log says so: the workers are stopped and the command exits with 143."""
+    raise KeyboardInterrupt("SIGTERM")
 
 
 def add_commands(commands) -> None:
