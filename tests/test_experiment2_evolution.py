@@ -2,6 +2,7 @@
 resumes bit-identically; the command refuses bad input and existing runs; fitness rises."""
 from __future__ import annotations
 
+import csv
 import json
 import os
 import signal
@@ -140,6 +141,32 @@ def _cmaes(out, generations, resume=False):
     return main(["evolve-ctrnn", "--method", "cmaes", "--seed", "3", "--generations", str(generations), "--population", "6",
                  "--trials", "1", "--cycles", "30", "--backend", "serial", "--scenes", "3", "--out", str(out)]
                 + (["--resume"] if resume else []))
+
+
+@pytest.mark.parametrize("method", ["ga", "cmaes"])
+def test_both_methods_report_diverged_trials_in_the_log_and_generations_csv(method, tmp_path, monkeypatch, capsys):
+    from sbot_drake.experiment2 import evaluation
+
+    real = evaluation._collect
+
+    def one_diverged(outcomes, population, trials):  # as the engine reports a solver failure
+        result = real(outcomes, population, trials)
+        result.outcomes[0][0].update(status="diverged", failure="solver failed: injected by the test", fitness=0.0)
+        return result
+
+    monkeypatch.setattr(evaluation, "_collect", one_diverged)
+    out = tmp_path / "run"
+    args = ["evolve-ctrnn", "--method", method, "--seed", "3", "--population", "4", "--parents", "2", "--trials", "1",
+            "--cycles", "20", "--backend", "serial", "--scenes", "2", "--out", str(out)]
+    assert main([*args, "--generations", "2"]) == 0
+    assert "generation 1: 1 trial(s) diverged (fitness 0): solver failed: injected by the test" in capsys.readouterr().err
+    with open(out / "generations.csv", newline="") as stream:
+        rows = list(csv.DictReader(stream))
+    assert [(r["generation"], r["diverged_trials"]) for r in rows] == [("0", "1"), ("1", "1")]
+    # a run resumed from before generations.csv existed (CMA-ES runs until 2026-12-18) starts one
+    (out / "generations.csv").unlink()
+    assert main([*args, "--generations", "3", "--resume"]) == 0
+    assert [line.split(",")[0] for line in (out / "generations.csv").read_text().splitlines()] == ["generation", "2"]
 
 
 def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):

@@ -10,7 +10,10 @@ Start: the centre of the box, step size SIGMA0 = 0.25 (a quarter of each range).
 
 A run folder holds run.json, checkpoint.pkl (the cma state and numpy's global random state
 cma samples from, pickled, written atomically after every generation), fitness.csv,
-fitness.png (Fig. 12) and best_parameters.json; --resume continues bit-identically.
+generations.csv (as the GA's: diverged trials, trials/s, wall s per generation; runs resumed
+from checkpoints older than it have rows only from the resume on), fitness.png (Fig. 12) and
+best_parameters.json; a generation's diverged trials are also named in the log. --resume
+continues bit-identically.
 """
 from __future__ import annotations
 
@@ -28,7 +31,7 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import make_evaluator
-from sbot_drake.experiment2.evolve import EvolutionSettings
+from sbot_drake.experiment2.evolve import EvolutionSettings, append_generation_row, log_divergence, start_generations_csv
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -104,6 +107,7 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
     atomic_write_text(out / "run.json", json.dumps({"method": "cmaes", "settings": asdict(settings), "engine_version": ENGINE_VERSION,
                                                    "backend": backend, "workers": workers, "scenes": scenes,
                                                    "command": command}, indent=2) + "\n")
+    rows_path = start_generations_csv(out, resume and checkpoint.exists())
     started = time.perf_counter()
     first = state["generation"] + 1
     es = state["es"]
@@ -113,6 +117,7 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             points = es.ask()
             evaluation = evaluator.evaluate_networks([to_network(x) for x in points], generation)
             fitness = evaluation.fitness
+            log_divergence(evaluation, generation, log)
             es.tell(points, list(-fitness))
             history = state["history"]
             for key, value in (("generation", generation), ("best", fitness.max()), ("mean", fitness.mean()), ("worst", fitness.min())):
@@ -125,6 +130,8 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             atomic_write_bytes(checkpoint, pickle.dumps(state))
             _write_outputs(out, state, settings, command)
             wall = time.perf_counter() - t0
+            append_generation_row(rows_path, generation, (fitness.max(), fitness.mean(), fitness.min()), evaluation.diverged,
+                                  len(points) * settings.trials / wall, wall)
             done = generation - first + 1
             eta = (settings.generations - generation - 1) * (time.perf_counter() - started) / done
             log(f"cmaes run {settings.seed} generation {generation + 1}/{settings.generations}: best {fitness.max():.4f} "

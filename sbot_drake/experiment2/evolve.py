@@ -9,7 +9,7 @@ from (run seed, generation). A run lives in one folder:
     run.json          the settings (checked on --resume) and the command line
     checkpoint.json   the GA's state after the last finished generation (atomic writes)
     fitness.csv       best, mean, worst per generation       fitness.png  Fig. 12
-    generations.csv   per generation: diverged trials, evaluations/s, wall time
+    generations.csv   per generation: diverged trials, evaluations/s, wall time (both methods)
     best_genotype.json  the best genotype so far, with its provenance
 (fitness.csv, fitness.png and best_genotype.json are rewritten after every generation.)
 
@@ -106,9 +106,7 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
         resume = False  # run.json written, killed before generation 0 finished: start over
     run_data = {"settings": asdict(settings), "engine_version": ENGINE_VERSION, "backend": backend, "workers": workers, "scenes": scenes, "command": command}
     atomic_write_text(out / "run.json", json.dumps(run_data, indent=2) + "\n")
-    rows_path = out / "generations.csv"
-    if not resume or not rows_path.exists():
-        atomic_write_text(rows_path, "generation,best,mean,worst,diverged_trials,evaluations_per_s,wall_s\n")
+    rows_path = start_generations_csv(out, resume)
     started = time.perf_counter()
     first_generation = [None]
     last = {}
@@ -119,9 +117,7 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
             t0 = time.perf_counter()
             evaluation = evaluator.evaluate(genotypes, generation)
             last.update(diverged=evaluation.diverged, wall=time.perf_counter() - t0, count=len(genotypes) * settings.trials)
-            if evaluation.diverged:
-                log(f"generation {generation}: {evaluation.diverged} trial(s) diverged (fitness 0): "
-                    + "; ".join(o["failure"] for row in evaluation.outcomes for o in row if o["status"] != "ok")[:300])
+            log_divergence(evaluation, generation, log)
             return list(evaluation.fitness)
 
         def progress(stats):
@@ -131,9 +127,7 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
             done = stats.generation - first_generation[0] + 1
             elapsed = time.perf_counter() - started
             remaining = (settings.generations - stats.generation - 1) * elapsed / done
-            with open(rows_path, "a", newline="") as stream:
-                csv.writer(stream).writerow([stats.generation, f"{stats.best:.6f}", f"{stats.mean:.6f}", f"{stats.worst:.6f}",
-                                             last["diverged"], f"{rate:.2f}", f"{last['wall']:.2f}"])
+            append_generation_row(rows_path, stats.generation, (stats.best, stats.mean, stats.worst), last["diverged"], rate, last["wall"])
             _save_best(out, settings, command)
             log(f"run {settings.seed} generation {stats.generation + 1}/{settings.generations}: best {stats.best:.4f} "
                 f"mean {stats.mean:.4f} (best ever {stats.best_ever:.4f}), {rate:.1f} trials/s, "
@@ -144,6 +138,31 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
         ga = GeneticAlgorithm(ENCODING, config, evaluate)
         ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
     return _save_best(out, settings, command)
+
+
+GENERATIONS_HEADER = "generation,best,mean,worst,diverged_trials,evaluations_per_s,wall_s\n"
+
+
+def start_generations_csv(out: Path, resume: bool) -> Path:
+    """The run's generations.csv (either method): a new one with its header unless a resumed
+    run already has one, whose rows are kept."""
+    path = out / "generations.csv"
+    if not resume or not path.exists():
+        atomic_write_text(path, GENERATIONS_HEADER)
+    return path
+
+
+def append_generation_row(path: Path, generation: int, scores, diverged: int, trials_per_s: float, wall_s: float) -> None:
+    """One generation's row: best, mean, worst F, trials that diverged, trials/s, wall s."""
+    with open(path, "a", newline="") as stream:
+        csv.writer(stream).writerow([generation, *(f"{v:.6f}" for v in scores), diverged, f"{trials_per_s:.2f}", f"{wall_s:.2f}"])
+
+
+def log_divergence(evaluation, generation: int, log) -> None:
+    """A generation's diverged trials (scored 0) reported in the run's log, with the failures."""
+    if evaluation.diverged:
+        log(f"generation {generation}: {evaluation.diverged} trial(s) diverged (fitness 0): "
+            + "; ".join(o["failure"] for row in evaluation.outcomes for o in row if o["status"] != "ok")[:300])
 
 
 def _save_best(out: Path, settings: EvolutionSettings, command: str) -> dict:
