@@ -146,6 +146,7 @@ def _cmaes(out, generations, resume=False):
 @pytest.mark.parametrize("method", ["ga", "cmaes"])
 def test_both_methods_report_diverged_trials_in_the_log_and_generations_csv(method, tmp_path, monkeypatch, capsys):
     from sbot_drake.experiment2 import evaluation
+    from sbot_drake.evolution import trial_seeds
 
     real = evaluation._collect
 
@@ -159,7 +160,9 @@ def test_both_methods_report_diverged_trials_in_the_log_and_generations_csv(meth
     args = ["evolve-ctrnn", "--method", method, "--seed", "3", "--population", "4", "--parents", "2", "--trials", "1",
             "--cycles", "20", "--backend", "serial", "--scenes", "2", "--out", str(out)]
     assert main([*args, "--generations", "2"]) == 0
-    assert "generation 1: 1 trial(s) diverged (fitness 0): solver failed: injected by the test" in capsys.readouterr().err
+    seed = trial_seeds(3, 1, 1)[0]
+    assert (f"generation 1: 1 trial(s) diverged (fitness 0): genotype 0, trial seed {seed}: solver failed: injected by the "
+            "test") in capsys.readouterr().err
     with open(out / "generations.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
     assert [(r["generation"], r["diverged_trials"]) for r in rows] == [("0", "1"), ("1", "1")]

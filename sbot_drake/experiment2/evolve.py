@@ -159,10 +159,12 @@ def append_generation_row(path: Path, generation: int, scores, diverged: int, tr
 
 
 def log_divergence(evaluation, generation: int, log) -> None:
-    """A generation's diverged trials (scored 0) reported in the run's log, with the failures."""
+    """A generation's diverged trials (scored 0) reported in the run's log: for each, the
+    genotype's index in the generation, the trial seed and the first line of the failure."""
     if evaluation.diverged:
-        log(f"generation {generation}: {evaluation.diverged} trial(s) diverged (fitness 0): "
-            + "; ".join(o["failure"] for row in evaluation.outcomes for o in row if o["status"] != "ok")[:300])
+        failures = [f"genotype {p}, trial seed {o['seed']}: {(o['failure'] or 'no reason given').splitlines()[0]}"
+                    for p, row in enumerate(evaluation.outcomes) for o in row if o["status"] != "ok"]
+        log(f"generation {generation}: {evaluation.diverged} trial(s) diverged (fitness 0): " + "; ".join(failures)[:1000])
 
 
 def _save_best(out: Path, settings: EvolutionSettings, command: str) -> dict:
