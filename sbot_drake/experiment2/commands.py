@@ -64,7 +64,7 @@ def _evolve_ctrnn(args) -> int:
     except TimeLimitReached as stop:
         print(stop, flush=True)
     except KeyboardInterrupt as stop:
-        name = stop.args[0] if stop.args else "SIGINT"
+        name = "SIGTERM" if stop.args == ("SIGTERM",) else "SIGINT"  # raised by _interrupt_on_sigterm, or Ctrl-C
         print(f"stopped by {name} during a generation, which is lost; the checkpoints in {out} are those of the last "
               "finished generation; continue with --resume", flush=True)
         return 128 + signal.Signals[name].value
