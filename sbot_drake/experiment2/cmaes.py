@@ -94,7 +94,8 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
     if not resume and (checkpoint.exists() or (out / "run.json").exists()):
         raise CheckpointError(f"{out}: a run already exists here; pass --resume to continue it, or choose another --out")
     out.mkdir(parents=True, exist_ok=True)
-    if resume and checkpoint.exists():
+    resumed = resume and checkpoint.exists()  # else a new run (also when killed before generation 0 ended)
+    if resumed:
         state = _load_state(checkpoint, settings)
         np.random.set_state(state["numpy_rng"])
     else:
@@ -107,7 +108,7 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
     atomic_write_text(out / "run.json", json.dumps({"method": "cmaes", "settings": asdict(settings), "engine_version": ENGINE_VERSION,
                                                    "backend": backend, "workers": workers, "scenes": scenes,
                                                    "command": command}, indent=2) + "\n")
-    rows_path = start_generations_csv(out, resume and checkpoint.exists())
+    rows_path = start_generations_csv(out, resumed)
     started = time.perf_counter()
     first = state["generation"] + 1
     es = state["es"]
