@@ -9,7 +9,9 @@
     sbot-drake evolve-ctrnn [...]  (sbot_drake/experiment2/commands.py)
 
 Exit status: 0 done, 1 the trial diverged (its log is saved all the same), 2 bad input
-(scenario, option values): then the message names the field or robot and nothing is written.
+(scenario, option values): then the message names the field or robot and nothing is written;
+130 or 143 stopped by SIGINT (Ctrl-C) or SIGTERM, for every command (sbot_drake/stopping.py):
+it says so on stderr, and whatever the command had begun to write is incomplete.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ from sbot_drake.controllers.weights import WeightsError
 from sbot_drake.evolution import CheckpointError, GenotypeError
 from sbot_drake.experiment1.commands import OptionError
 from sbot_drake.scenario import ScenarioError, check_duration, check_seed, load_scenario
+from sbot_drake.stopping import exit_status, sigterm_interrupts, signal_name
 from sbot_drake.trial import RECORDABLE, TrialRunner
 
 DEFAULT_SCENARIO = Path("experiments/scenarios/demo.yaml")
@@ -137,7 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="sbot-drake",
         description="Physically grounded simulator of SWARM-BOTS s-bots on Drake (Tuci et al. 2006).",
         epilog="Exit status: 0 done; 1 the trial diverged (its log is saved, marked diverged); "
-        "2 bad input (the message names the field or robot; nothing is written).",
+        "2 bad input (the message names the field or robot; nothing is written); "
+        "130 or 143 stopped by Ctrl-C or SIGTERM (it says so).",
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
@@ -195,10 +199,15 @@ def main(argv: list[str] | None = None) -> int:
     except SystemExit as exit_:  # --help (0) or a usage error (2), already printed
         return int(exit_.code or 0)
     try:
-        return args.handler(args)
+        with sigterm_interrupts():
+            return args.handler(args)
     except (ScenarioError, UsageError, OptionError, CheckpointError, GenotypeError, WeightsError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as stop:  # the evolutions catch their own, with what to resume
+        print(f"stopped by {signal_name(stop)}: sbot-drake {args.command} did not finish; "
+              "whatever it had begun to write is incomplete", file=sys.stderr)
+        return exit_status(stop)
 
 
 if __name__ == "__main__":

@@ -5,6 +5,8 @@ robot, nothing written); argparse's own usage errors exit 2 as well.
 """
 import csv
 import json
+import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -120,6 +122,27 @@ def test_diverged_trial_exits_1_and_saves_the_log_marked(tmp_path, monkeypatch, 
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "diverged" and summary["failure"] == "forced by the test"
     assert summary["sim_s"] == pytest.approx(0.5)
+
+
+@pytest.mark.parametrize("stop, status", [("SIGTERM", 143), ("SIGINT", 130)])
+def test_a_stopped_command_says_so_and_exits_128_plus_the_signal(stop, status, tmp_path, monkeypatch, capsys):
+    # SIGTERM (a batch system's or a session's end) takes Ctrl-C's path in every command
+    calls = []
+
+    def stop_at_step_5(runner):
+        calls.append(1)
+        if len(calls) == 5:
+            os.kill(os.getpid(), signal.SIGTERM) if stop == "SIGTERM" else signal.raise_signal(signal.SIGINT)
+        return ""
+
+    monkeypatch.setattr(TrialRunner, "check_divergence", stop_at_step_5)
+    before = signal.getsignal(signal.SIGTERM)
+    path = _write(tmp_path, "profile: fast\nrobots: [{x: 0, y: 0}]", "ok.yaml")
+    out = tmp_path / "out"
+    assert main(["simulate", str(path), "--duration", "2", "--out", str(out)]) == status
+    assert f"stopped by {stop}: sbot-drake simulate did not finish" in capsys.readouterr().err
+    assert len(calls) == 5 and not (out / "summary.json").exists()
+    assert signal.getsignal(signal.SIGTERM) is before
 
 
 def test_unknown_options_and_commands_exit_2(capsys):

@@ -3,12 +3,14 @@ input (exit 2, the message names the option or file, nothing written or overwrit
 import csv
 import json
 import math
+import os
+import signal
 
 import pytest
 
 from sbot_drake.cli import main
 from sbot_drake.controllers.weights import ASSEMBLY_ENCODING, load_weights_file
-from sbot_drake.evolution import load_genotype
+from sbot_drake.evolution import ga, load_genotype
 
 HAND = "-2,4,0,0,1,4,-2,0,0,-0.5,3,3,0,0,-4"
 
@@ -41,6 +43,30 @@ def test_evolve_assembly_tiny_run_writes_genotype_with_provenance(tmp_path, caps
     assert main(["evolve-assembly", "--generations", "2", "--population", "4", "--parents", "2", "--out", str(out)]) == 2
     assert "--resume" in capsys.readouterr().err
     assert (out / "checkpoint.json").read_text() == before
+
+
+def test_evolve_assembly_stopped_by_sigterm_says_so_and_resumes_to_the_same_run(tmp_path, monkeypatch, capsys):
+    tiny = ["evolve-assembly", "--generations", "3", "--population", "4", "--parents", "2", "--trials", "1",
+            "--duration", "1", "--robots", "2", "--workers", "1", "--seed", "5", "--backend", "serial"]
+    assert main(tiny + ["--out", str(tmp_path / "whole")]) == 0
+    saved = []
+
+    def save_then_sigterm(*args, **kwargs):  # SIGTERM right after generation 0's checkpoint
+        real_save(*args, **kwargs)
+        saved.append(1)
+        if len(saved) == 1:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    real_save = ga.save_checkpoint
+    monkeypatch.setattr(ga, "save_checkpoint", save_then_sigterm)
+    stopped = tmp_path / "stopped"
+    capsys.readouterr()
+    assert main(tiny + ["--out", str(stopped)]) == 143
+    assert "stopped by SIGTERM during a generation" in capsys.readouterr().out
+    assert json.loads((stopped / "checkpoint.json").read_text())["generation"] == 0
+    monkeypatch.setattr(ga, "save_checkpoint", real_save)
+    assert main(tiny + ["--out", str(stopped), "--resume"]) == 0
+    assert (stopped / "fitness.csv").read_text() == (tmp_path / "whole" / "fitness.csv").read_text()
 
 
 @pytest.mark.parametrize("argv, complaint", [

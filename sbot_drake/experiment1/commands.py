@@ -10,7 +10,9 @@
 
 Exit status: 0 done; 1 a trial diverged (kept in the results, marked); 2 bad input (an
 option value, a corrupt genotype/weights file or checkpoint, an existing run that
---resume would continue): the message names it and nothing is written or overwritten.
+--resume would continue): the message names it and nothing is written or overwritten;
+130 or 143 stopped by SIGINT (Ctrl-C) or SIGTERM (sbot_drake/stopping.py): it says so, and
+evolve-assembly's checkpoint stays as the last finished generation left it.
 Progress goes to stderr, results to the output folder.
 """
 from __future__ import annotations
@@ -21,6 +23,7 @@ import sys
 from pathlib import Path
 
 from sbot_drake.parallel import default_workers
+from sbot_drake.stopping import evolution_stopped, exit_status
 
 DEFAULT_EVOLUTION_OUT = Path("experiments/assembly")
 
@@ -68,9 +71,13 @@ def _evolve(args) -> int:
         raise OptionError(f"--out: {out / 'checkpoint.json'} exists: pass --resume to continue that run, or choose another folder")
     print(f"seed {args.seed}; {args.generations} generations of {args.population} genotypes x {args.trials} trials "
           f"({args.robots} s-bots, {args.duration:g} s, fast profile) on {args.workers} worker(s)", flush=True)
-    provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True),
-                                 backend=args.backend, address=args.address,
-                                 command=_command_line())
+    try:
+        provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True),
+                                     backend=args.backend, address=args.address,
+                                     command=_command_line())
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM through cli.main's stopping.sigterm_interrupts
+        print(evolution_stopped(stop, out), flush=True)
+        return exit_status(stop)
     print(f"chosen genotype: validation fitness {provenance['validation_fitness']:.3f}")
     if provenance["diverged_trials"]:
         print(f"warning: {provenance['diverged_trials']} evaluation trials diverged and scored 0", file=sys.stderr)

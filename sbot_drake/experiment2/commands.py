@@ -12,17 +12,18 @@
 
 Exit status: 0 done; 2 bad input (an option value, a run folder that exists without
 --resume, a corrupt or mismatched checkpoint): the message names it, nothing is written;
-130 or 143 `evolve-ctrnn` stopped by SIGINT (Ctrl-C) or SIGTERM: it says so, the generation
-in progress is lost and every checkpoint stays as the last finished generation left it.
+130 or 143 stopped by SIGINT (Ctrl-C) or SIGTERM (sbot_drake/stopping.py): it says so; an
+evolution loses the generation in progress, and every checkpoint stays as the last finished
+generation left it.
 One progress line per generation goes to stderr.
 """
 from __future__ import annotations
 
-import signal
 import sys
 from pathlib import Path
 
 from sbot_drake.experiment1.commands import OptionError, _command_line, _positive
+from sbot_drake.stopping import evolution_stopped, exit_status
 
 
 def _evolve_ctrnn(args) -> int:
@@ -52,7 +53,6 @@ def _evolve_ctrnn(args) -> int:
     print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
           f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
-    previous = signal.signal(signal.SIGTERM, _interrupt_on_sigterm)
     try:
         if args.runs > 1:
             evolve_many(settings, args.runs, out, **options)
@@ -63,20 +63,10 @@ def _evolve_ctrnn(args) -> int:
             print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
     except TimeLimitReached as stop:
         print(stop, flush=True)
-    except KeyboardInterrupt as stop:
-        name = "SIGTERM" if stop.args == ("SIGTERM",) else "SIGINT"  # raised by _interrupt_on_sigterm, or Ctrl-C
-        print(f"stopped by {name} during a generation, which is lost; the checkpoints in {out} are those of the last "
-              "finished generation; continue with --resume", flush=True)
-        return 128 + signal.Signals[name].value
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM through cli.main's stopping.sigterm_interrupts
+        print(evolution_stopped(stop, out), flush=True)
+        return exit_status(stop)
     return 0
-
-
-def _interrupt_on_sigterm(signum, frame):
-    """SIGTERM (a batch system's or a session's end) stops an evolution as Ctrl-C does, so that
-    its log says so: the workers are stopped and the command exits with 143."""
-    raise KeyboardInterrupt("SIGTERM")
 
 
 def add_commands(commands) -> None:
