@@ -10,8 +10,10 @@ Start: the centre of the box, step size SIGMA0 = 0.25 (a quarter of each range).
 
 A run folder holds run.json, checkpoint.pkl (the cma state and numpy's global random state
 cma samples from, pickled, written atomically after every generation), fitness.csv,
-generations.csv (as the GA's: diverged trials, trials/s, wall s per generation; runs resumed
-from checkpoints older than it have rows only from the resume on), fitness.png (Fig. 12) and
+generations.csv (as the GA's: diverged trials, trials/s and the evaluation's wall s per
+generation, which until 2026-12-18 also counted tell, checkpoint and plot, well under 1%;
+runs resumed from checkpoints older than the file have rows only from the resume on),
+fitness.png (Fig. 12) and
 best_parameters.json; a generation's diverged trials are also named in the log. --resume
 continues bit-identically.
 """
@@ -117,6 +119,7 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             t0 = time.perf_counter()
             points = es.ask()
             evaluation = evaluator.evaluate_networks([to_network(x) for x in points], generation)
+            wall = time.perf_counter() - t0  # the evaluation's wall s, as the GA's (not tell, checkpoint, plot)
             fitness = evaluation.fitness
             log_divergence(evaluation, generation, log)
             es.tell(points, list(-fitness))
@@ -130,7 +133,6 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             state["numpy_rng"] = np.random.get_state()
             atomic_write_bytes(checkpoint, pickle.dumps(state))
             _write_outputs(out, state, settings, command)
-            wall = time.perf_counter() - t0
             append_generation_row(rows_path, generation, (fitness.max(), fitness.mean(), fitness.min()), evaluation.diverged,
                                   len(points) * settings.trials / wall, wall)
             done = generation - first + 1

@@ -9,7 +9,7 @@ from (run seed, generation). A run lives in one folder:
     run.json          the settings (checked on --resume) and the command line
     checkpoint.json   the GA's state after the last finished generation (atomic writes)
     fitness.csv       best, mean, worst per generation       fitness.png  Fig. 12
-    generations.csv   per generation: diverged trials, evaluations/s, wall time (both methods)
+    generations.csv   per generation: diverged trials, evaluations/s, the evaluation's wall s (both methods)
     best_genotype.json  the best genotype so far, with its provenance
 (fitness.csv, fitness.png and best_genotype.json are rewritten after every generation.)
 
