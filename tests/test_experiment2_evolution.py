@@ -239,6 +239,28 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert {run["seed"]: run for run in data["runs"]}[5]["post"]["generation"] == generation + 1
     text = (out / "report.md").read_text()
     assert "## Post-evaluations of networks from outside these runs" in text and "post/elsewhere` |" in text
+    # A failure is decided only by a post-evaluation made once the run had finished its
+    # generations: run 6 has finished, but a post-evaluation from after its first generation
+    # leaves it "unsuccessful so far".
+    copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
+    copy["genotype"] = str(tmp_path / "ga" / "run6")
+    copy["profiles"]["fast"].update(trials=100, success_rate=0.1)
+    for made_at, expected in ((1, "unsuccessful so far"), (2, "unsuccessful")):
+        copy["provenance"]["generations_run"] = made_at
+        (tmp_path / "post" / "run6").mkdir(exist_ok=True)
+        (tmp_path / "post" / "run6" / "results.json").write_text(json.dumps(copy))
+        assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+        run6 = {run["seed"]: run for run in json.loads((out / "report.json").read_text())["runs"]}[6]
+        assert run6["generations_done"] == 2 and run6["verdict"] == expected
+        assert f"after {made_at} generations" in (out / "report.md").read_text()
+    # Of two post-evaluations, the one made later in the run is joined, even of an older network.
+    copy["provenance"].update(generations_run=1, generation=copy["provenance"]["generation"] + 1)
+    copy["profiles"]["fast"]["trials"] = 77
+    (tmp_path / "post" / "run6_early").mkdir()
+    (tmp_path / "post" / "run6_early" / "results.json").write_text(json.dumps(copy))
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    run6 = {run["seed"]: run for run in json.loads((out / "report.json").read_text())["runs"]}[6]
+    assert run6["post"]["folder"] == str(tmp_path / "post" / "run6") and run6["verdict"] == "unsuccessful"
     capsys.readouterr()
     (tmp_path / "ga" / "run6" / "run.json").write_text("{broken")
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2

@@ -17,8 +17,11 @@ A run counts as successful when its post-evaluation in `fast` on at least
 `postevaluate.SUCCESS_RATE` of them (README, "When a run counts as successful"); one
 evaluated on fewer trials is reported as provisional, and an unevaluated one as such. A
 success is decided as soon as it is measured (the run has produced a network that
-self-assembles), a failure only once the run has finished its generations: until then it
-is "unsuccessful so far" and not counted among the decided runs.
+self-assembles), a failure only by a post-evaluation made once the run had finished its
+planned generations (`generations_run` in its provenance; a post-evaluation from before,
+or a run still going, is "unsuccessful so far" and not counted among the decided runs).
+Of a run's post-evaluations the report joins the one made latest in the run (most
+generations run), then of the latest network.
 
 `sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
 `report.md`, `fig12_runs.png` (best fitness per generation of every run) and Fig. 12 of a
@@ -40,7 +43,7 @@ from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
-UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, with generations still to run
+UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, post-evaluated before the run's last generation
 PAPER = {  # Sec. 5.2 and Fig. 12-15 of the paper
     "runs": 10,
     "generations": 1000,
@@ -122,10 +125,11 @@ def _post_label(post: dict | None) -> str:
     """'no', or 'yes (G)' with whether that is still the run's best network."""
     if not post:
         return "no"
+    after = f" after {post['generations_run']} generations" if post.get("generations_run") is not None else ""
     if post.get("selected"):
-        return f"yes ({post['generation']}; {post['selected']}, chosen on screening trials)"
+        return f"yes ({post['generation']}; {post['selected']}, chosen on screening trials{after})"
     note = {True: "; the run's current best", False: "; an earlier best"}.get(post.get("current"), "")
-    return f"yes ({post['generation']}{note})"
+    return f"yes ({post['generation']}{note}{after})"
 
 
 def _same_network(network_path: Path, run_folder: Path):
@@ -179,24 +183,38 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
         for results_path in sorted(post_dir.glob("*/results.json")):
             results = _read_json(results_path)
             run = by_folder.get(_post_run_folder(results, results_path))
-            generation = results.get("provenance", {}).get("generation")
             if run is None:
                 report.others.append(_post_summary(results, results_path))  # a network from elsewhere
                 continue
-            if run.post is not None and (generation is None or (run.post["generation"] or -1) > generation):
-                continue  # an older genotype of a run post-evaluated later too
-            run.post = _post_summary(results, results_path)
+            summary = _post_summary(results, results_path)
+            if run.post is not None and _made_later(run.post, summary):
+                continue  # a post-evaluation made earlier in the run, or of an older genotype
+            run.post = summary
             run.post["current"] = _same_network(results_path.parent / "network.json", Path(run.folder))
-            run.verdict = verdict(run.post, finished=run.generations_done >= run.generations_planned)
+            made_at = run.post["generations_run"]
+            run.verdict = verdict(run.post, finished=made_at is not None and made_at >= run.generations_planned)
     return report, histories
 
 
+def _made_later(first: dict, second: dict) -> bool:
+    """Whether post-evaluation `first` was made later in its run than `second` (more
+    generations run; at the same point, of a network of a later generation)."""
+    def key(post):
+        return (post["generations_run"] if post["generations_run"] is not None else -1,
+                post["generation"] if post["generation"] is not None else -1)
+    return key(first) > key(second)
+
+
 def _post_summary(results: dict, results_path: Path) -> dict:
-    """What the report keeps of one post-evaluation's results.json."""
+    """What the report keeps of one post-evaluation's results.json. `generations_run`: how
+    many generations the run had when its network was taken (older results without it:
+    the network's generation + 1, a lower bound)."""
     provenance = results.get("provenance", {})
+    generation = provenance.get("generation")
     return {
         "folder": str(results_path.parent),
-        "generation": provenance.get("generation"),
+        "generation": generation,
+        "generations_run": provenance.get("generations_run", None if generation is None else generation + 1),
         "genotype": results.get("genotype"),  # what the command was given
         "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
@@ -277,7 +295,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         so_far = sum(run.verdict == UNSUCCESSFUL_SO_FAR for run in runs)
         lines.append(f"- {method}: {len(runs)} run(s), {sum(r.generations_done for r in runs)} generations in all; "
                      f"successful {successful} of {decided} decided (>= {MIN_SUCCESS_TRIALS} fresh trials), "
-                     f"{len(runs) - decided} not decided ({so_far} of them unsuccessful so far, with generations to go).")
+                     f"{len(runs) - decided} not decided ({so_far} of them unsuccessful so far: generations to go, "
+                     "or post-evaluated before the last).")
     lines += [""]
     best = _best_post_evaluated(report)
     lines += ["## Paper vs ours", "",

@@ -71,8 +71,8 @@ def candidates(run_folder) -> list[Candidate]:
                 continue
             label = f"elite {rank + 1} of generation {state.generation}"
             found.append(Candidate(label, parameters, {
-                "run": str(folder), "generation": int(state.generation), "candidate": label,
-                "population_index": int(index), "fitness": float(fitness[index])}))
+                "run": str(folder), "generation": int(state.generation), "generations_run": int(state.generation) + 1,
+                "candidate": label, "population_index": int(index), "fitness": float(fitness[index])}))
         return found
     if (folder / "checkpoint.pkl").exists():
         from sbot_drake.experiment2.cmaes import to_network
@@ -85,7 +85,8 @@ def candidates(run_folder) -> list[Candidate]:
             raise CheckpointError(f"{path}: cannot read the CMA-ES checkpoint ({error})") from None
         label = f"distribution mean after generation {generation}"
         found.append(Candidate(label, to_network(mean), {
-            "run": str(folder), "method": "cmaes", "generation": generation, "candidate": label}))
+            "run": str(folder), "method": "cmaes", "generation": generation, "generations_run": generation + 1,
+            "candidate": label}))
         return found
     raise CheckpointError(f"{folder}: no checkpoint.json (GA) or checkpoint.pkl (CMA-ES) to take candidates from")
 
