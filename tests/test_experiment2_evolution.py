@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -261,6 +262,21 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
     run6 = {run["seed"]: run for run in json.loads((out / "report.json").read_text())["runs"]}[6]
     assert run6["post"]["folder"] == str(tmp_path / "post" / "run6") and run6["verdict"] == "unsuccessful"
+    # A run stopped during its generation 0 (run.json, no fitness.csv or one without rows) is
+    # listed as started, not an error; a fitness.csv that cannot be read is one.
+    (tmp_path / "ga" / "run7").mkdir()
+    (tmp_path / "ga" / "run7" / "run.json").write_text((tmp_path / "ga" / "run6" / "run.json").read_text())
+    for header_only in (False, True):
+        if header_only:
+            (tmp_path / "ga" / "run7" / "fitness.csv").write_text("generation,best,mean,worst\n")
+        assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+        data = json.loads((out / "report.json").read_text())
+        assert data["started_runs"] == [str(tmp_path / "ga" / "run7")] and len(data["runs"]) == 2
+        assert "started, no generation finished yet" in (out / "report.md").read_text()
+    (tmp_path / "ga" / "run7" / "fitness.csv").write_text("generation,best,mean,worst\n0,x,1,1\n")
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2
+    assert "run7/fitness.csv: cannot read it" in capsys.readouterr().err
+    shutil.rmtree(tmp_path / "ga" / "run7")
     capsys.readouterr()
     (tmp_path / "ga" / "run6" / "run.json").write_text("{broken")
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--out", str(out)]) == 2

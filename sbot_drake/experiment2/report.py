@@ -21,7 +21,8 @@ self-assembles), a failure only by a post-evaluation made once the run had finis
 planned generations (`generations_run` in its provenance; a post-evaluation from before,
 or a run still going, is "unsuccessful so far" and not counted among the decided runs).
 Of a run's post-evaluations the report joins the one made latest in the run (most
-generations run), then of the latest network.
+generations run), then of the latest network. A run folder stopped during its generation 0
+(run.json, no finished generation in fitness.csv) is listed as started.
 
 `sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
 `report.md`, `fig12_runs.png` (best fitness per generation of every run) and Fig. 12 of a
@@ -80,6 +81,8 @@ class Report:
     runs: list[RunSummary] = field(default_factory=list)
     # post-evaluations of networks from none of these runs (e.g. an archived run's, re-evaluated)
     others: list[dict] = field(default_factory=list)
+    # run folders with a run.json but no finished generation yet (stopped during generation 0)
+    started: list[str] = field(default_factory=list)
 
     def by_method(self, method: str) -> list[RunSummary]:
         return [run for run in self.runs if run.method == method]
@@ -92,15 +95,22 @@ def _read_json(path: Path) -> dict:
         raise ReportError(f"{path}: cannot read it as JSON ({error})") from error
 
 
+class NoFinishedGeneration(ReportError):
+    """A run that has started (run.json) but not finished its generation 0 (no fitness.csv,
+    or one without rows): listed as started, not an error."""
+
+
 def read_run(folder: Path) -> tuple[RunSummary, object]:
     """A run folder's summary and its fitness history."""
     run = _read_json(folder / "run.json")
+    if not (folder / "fitness.csv").exists():
+        raise NoFinishedGeneration(f"{folder}: started, no generation finished yet")
     try:
         history = read_fitness_csv(folder / "fitness.csv")
     except (OSError, ValueError, KeyError) as error:
         raise ReportError(f"{folder / 'fitness.csv'}: cannot read it ({error})") from error
     if not history.generation:
-        raise ReportError(f"{folder / 'fitness.csv'}: no finished generation")
+        raise NoFinishedGeneration(f"{folder / 'fitness.csv'}: no finished generation")
     best = np.asarray(history.best)
     k = int(np.argmax(best))
     settings = run.get("settings", {})
@@ -173,7 +183,11 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
         if not folders:
             raise ReportError(f"{parent}: no run folder (run{{seed}}/ with run.json) in it")
         for folder in folders:
-            summary, history = read_run(folder)
+            try:
+                summary, history = read_run(folder)
+            except NoFinishedGeneration:
+                report.started.append(str(folder))
+                continue
             report.runs.append(summary)
             histories[str(folder)] = history
     by_folder = {Path(run.folder).resolve(): run for run in report.runs}
@@ -297,6 +311,9 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                      f"successful {successful} of {decided} decided (>= {MIN_SUCCESS_TRIALS} fresh trials), "
                      f"{len(runs) - decided} not decided ({so_far} of them unsuccessful so far: generations to go, "
                      "or post-evaluated before the last).")
+    if report.started:
+        lines.append("- started, no generation finished yet (not in the tables): "
+                     + ", ".join(f"`{folder}`" for folder in report.started) + ".")
     lines += [""]
     best = _best_post_evaluated(report)
     lines += ["## Paper vs ours", "",
@@ -410,7 +427,7 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     comparison = _methods_at_equal_generations(report, histories)
     data = {"paper": {**PAPER, "phases": list(PHASES)}, "success_rate": SUCCESS_RATE,
             "min_success_trials": MIN_SUCCESS_TRIALS, "runs": [asdict(run) for run in report.runs],
-            "ga_vs_cmaes": comparison, "other_post_evaluations": report.others}
+            "ga_vs_cmaes": comparison, "other_post_evaluations": report.others, "started_runs": report.started}
     atomic_write_text(out / "report.json", json.dumps(data, indent=1) + "\n")
     atomic_write_text(out / "report.md", render_markdown(report, comparison))
     plot_runs(report, histories, out / "fig12_runs.png")
