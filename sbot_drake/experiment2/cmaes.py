@@ -13,9 +13,8 @@ cma samples from, pickled, written atomically after every generation), fitness.c
 generations.csv (as the GA's: diverged trials, trials/s and the evaluation's wall s per
 generation, which until 2026-12-18 also counted tell, checkpoint and plot, well under 1%;
 runs resumed from checkpoints older than the file have rows only from the resume on),
-fitness.png (Fig. 12) and
-best_parameters.json; a generation's diverged trials are also named in the log. --resume
-continues bit-identically.
+fitness.png (Fig. 12) and best_parameters.json; a generation's diverged trials are also
+named in the log. --resume continues bit-identically.
 """
 from __future__ import annotations
 
