@@ -2,13 +2,17 @@
 README's note on why run 1's best genotype fails in 3d).
 
     .venv/bin/python experiments/transfer_trajectories.py [RUN_DIR_OR_GENOTYPE] [--seed N] [--cycles C]
+                                                          [--every K] [--state] [--no-control]
 
 Runs one trial of the network (default: the network the README's note is about, GA run 1's
 best-ever of generation 105 under engine version 1, experiments/engine_v1/ctrnn/post/run1;
 seed: the first fresh trial of its post-evaluation) in the batched engine (fast) and on the
-cluster in planar and 3d, and prints each s-bot's x and y (m) every 25 cycles and its
-final strength. Then, as a control, one scripted s-bot driving at full speed into a wall
-at 45 and 80 degrees in each profile: its speed along the wall (m/s) from 3 to 6 s.
+cluster in planar and 3d, and prints each s-bot's x and y (m) every K cycles (25) and its
+final strength; with --state also its strength e, the s-bot its gripper holds (- for none)
+and its loudspeaker (1 on) at those cycles, and whether it is in the high-temperature area
+(H) or the low (L). Then, unless --no-control, as a control, one scripted s-bot driving at
+full speed into a wall at 45 and 80 degrees in each profile: its speed along the wall (m/s)
+from 3 to 6 s.
 """
 import argparse
 
@@ -26,21 +30,37 @@ def main() -> None:
     parser.add_argument("network", nargs="?", default="experiments/engine_v1/ctrnn/post/run1/network.json")
     parser.add_argument("--seed", type=int, default=None)
     parser.add_argument("--cycles", type=int, default=200)
+    parser.add_argument("--every", type=int, default=25, metavar="K", help="print every K cycles (default 25)")
+    parser.add_argument("--state", action="store_true", help="also strength, grip, loudspeaker and area per s-bot")
+    parser.add_argument("--no-control", action="store_true", help="leave out the scripted wall-slide control")
     args = parser.parse_args()
+    if args.cycles < 1 or args.every < 1:
+        parser.error("--cycles and --every must be at least 1")
     parameters, provenance = load_network(args.network)
     seed = fresh_seeds(0, 1)[0] if args.seed is None else args.seed
     print(f"network {args.network} (generation {provenance.get('generation', '?')}), trial seed {seed}")
     outcomes = {"fast": BatchedCorridor(1).run([TrialTask(parameters, seed, cycles=args.cycles, record=True)])[0]}
     for profile in ("planar", "3d"):
         outcomes[profile] = ClusterCorridor(profile).run(parameters, seed, cycles=args.cycles)
-    every = np.arange(0, args.cycles + 1, 25)
+    every = np.arange(0, args.cycles + 1, args.every)
     for profile, outcome in outcomes.items():
-        x, y = np.asarray(outcome.trace["x"]), np.asarray(outcome.trace["y"])
+        trace = outcome.trace
+        x, y = np.asarray(trace["x"]), np.asarray(trace["y"])
         print(f"\n{profile}: fitness {outcome.fitness:.4f}, final strength {np.round(outcome.e, 2).tolist()}")
-        print("cycle  " + "  ".join(f"sbot{i} x, y (m)" for i in range(x.shape[1])))
-        for k in every[every < len(x)]:
-            print(f"{k:5d}  " + "  ".join(f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   " for i in range(x.shape[1])))
-
+        if args.state:
+            e, grips = np.asarray(trace["e"]), np.asarray(trace["grips"])
+            speaker, hot = np.asarray(trace["speaker"]), np.asarray(trace["gamma"]) >= 0.5
+            print("cycle  " + "  ".join(f"sbot{i} x, y (m)  e    grip spk area" for i in range(x.shape[1])))
+            for k in every[every < len(x)]:
+                print(f"{k:5d}  " + "  ".join(
+                    f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   {e[k, i]:4.2f} {grips[k, i] if grips[k, i] >= 0 else '-':>4} "
+                    f"{int(speaker[k, i]):3d} {'H' if hot[k, i] else 'L':>4}" for i in range(x.shape[1])))
+        else:
+            print("cycle  " + "  ".join(f"sbot{i} x, y (m)" for i in range(x.shape[1])))
+            for k in every[every < len(x)]:
+                print(f"{k:5d}  " + "  ".join(f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   " for i in range(x.shape[1])))
+    if args.no_control:
+        return
 
     print("\ncontrol: one scripted s-bot at full speed into a wall (y = 0.3 m) from y = 0")
     for profile in ("fast", "planar", "3d"):
