@@ -46,19 +46,21 @@ def main() -> None:
     for profile, outcome in outcomes.items():
         trace = outcome.trace
         x, y = np.asarray(trace["x"]), np.asarray(trace["y"])
+        e, grips = np.asarray(trace["e"]), np.asarray(trace["grips"])
+        speaker, hot = np.asarray(trace["speaker"]), np.asarray(trace["gamma"]) >= 0.5
+
+        def cell(k: int, i: int) -> str:
+            text = f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   "
+            if args.state:
+                text += (f"{e[k, i]:4.2f} {grips[k, i] if grips[k, i] >= 0 else '-':>4} "
+                         f"{int(speaker[k, i]):3d} {'H' if hot[k, i] else 'L':>4}")
+            return text
+
         print(f"\n{profile}: fitness {outcome.fitness:.4f}, final strength {np.round(outcome.e, 2).tolist()}")
-        if args.state:
-            e, grips = np.asarray(trace["e"]), np.asarray(trace["grips"])
-            speaker, hot = np.asarray(trace["speaker"]), np.asarray(trace["gamma"]) >= 0.5
-            print("cycle  " + "  ".join(f"sbot{i} x, y (m)  e    grip spk area" for i in range(x.shape[1])))
-            for k in every[every < len(x)]:
-                print(f"{k:5d}  " + "  ".join(
-                    f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   {e[k, i]:4.2f} {grips[k, i] if grips[k, i] >= 0 else '-':>4} "
-                    f"{int(speaker[k, i]):3d} {'H' if hot[k, i] else 'L':>4}" for i in range(x.shape[1])))
-        else:
-            print("cycle  " + "  ".join(f"sbot{i} x, y (m)" for i in range(x.shape[1])))
-            for k in every[every < len(x)]:
-                print(f"{k:5d}  " + "  ".join(f"{x[k, i]:5.2f}, {y[k, i]:4.2f}   " for i in range(x.shape[1])))
+        header = "sbot{} x, y (m)" + ("  e    grip spk area" if args.state else "")
+        print("cycle  " + "  ".join(header.format(i) for i in range(x.shape[1])))
+        for k in every[every < len(x)]:
+            print(f"{k:5d}  " + "  ".join(cell(k, i) for i in range(x.shape[1])))
     if args.no_control:
         return
 

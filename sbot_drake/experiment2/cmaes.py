@@ -132,13 +132,14 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
             state["numpy_rng"] = np.random.get_state()
             atomic_write_bytes(checkpoint, pickle.dumps(state))
             _write_outputs(out, state, settings, command)
+            rate = len(points) * settings.trials / wall  # trials per second
             append_generation_row(rows_path, generation, (fitness.max(), fitness.mean(), fitness.min()), evaluation.diverged,
-                                  len(points) * settings.trials / wall, wall)
+                                  rate, wall)
             done = generation - first + 1
             eta = (settings.generations - generation - 1) * (time.perf_counter() - started) / done
             log(f"cmaes run {settings.seed} generation {generation + 1}/{settings.generations}: best {fitness.max():.4f} "
                 f"mean {fitness.mean():.4f} (best ever {state['best']['fitness']:.4f}), "
-                f"{len(points) * settings.trials / wall:.1f} trials/s, {wall:.1f} s, ETA {eta / 3600:.1f} h")
+                f"{rate:.1f} trials/s, {wall:.1f} s, ETA {eta / 3600:.1f} h")
             if deadline is not None:
                 deadline.check(wall, f"generation {generation + 1} of cmaes run {settings.seed}")
     if state["generation"] < 0:
