@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import shlex
 import shutil
 import sys
 import time
@@ -198,6 +199,8 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exit_:  # --help (0) or a usage error (2), already printed
         return int(exit_.code or 0)
+    # the provenance of results: the command as typed, also when called as python -m or from Python
+    args.command_line = "sbot-drake " + shlex.join(sys.argv[1:] if argv is None else argv)
     try:
         with sigterm_interrupts():
             return args.handler(args)

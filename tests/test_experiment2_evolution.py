@@ -173,6 +173,28 @@ def test_both_methods_report_diverged_trials_in_the_log_and_generations_csv(meth
     assert [line.split(",")[0] for line in (out / "generations.csv").read_text().splitlines()] == ["generation", "2"]
 
 
+@pytest.mark.parametrize("method", ["ga", "cmaes"])
+def test_run_file_lists_every_invocation_and_an_unreadable_one_stops_the_resume(method, tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["evolve-ctrnn", "--method", method, "--seed", "3", "--population", "4", "--parents", "2", "--trials", "1",
+            "--cycles", "10", "--backend", "serial", "--scenes", "2", "--out", str(out)]
+    assert main([*args, "--generations", "1"]) == 0
+    assert main([*args, "--generations", "2", "--resume"]) == 0
+    run = json.loads((out / "run.json").read_text())
+    assert [i["command"].split("--generations ")[1][:1] for i in run["invocations"]] == ["1", "2"]
+    assert run["command"] == run["invocations"][-1]["command"] and run["invocations"][0]["started_utc"]
+    # a file from before the list (latest command only) keeps that command as the first entry
+    old = {k: v for k, v in run.items() if k != "invocations"}
+    (out / "run.json").write_text(json.dumps(old))
+    assert main([*args, "--generations", "3", "--resume"]) == 0
+    first, latest = json.loads((out / "run.json").read_text())["invocations"]
+    assert first["command"] == old["command"] and "before run.json listed" in first["note"] and "--generations 3" in latest["command"]
+    (out / "run.json").write_text("{broken")
+    assert main([*args, "--generations", "4", "--resume"]) == 2
+    assert "run.json: not a run file" in capsys.readouterr().err
+    assert (out / "run.json").read_text() == "{broken"
+
+
 def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
     assert _cmaes(tmp_path / "whole", 4) == 0
     assert _cmaes(tmp_path / "split", 2) == 0

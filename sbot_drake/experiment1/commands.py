@@ -32,12 +32,6 @@ class OptionError(Exception):
     """A bad option value (exit status 2); the message names the option."""
 
 
-def _command_line() -> str:
-    """The command line as typed, when run as `sbot-drake` ('' when called otherwise, e.g.
-    through `cli.main` from Python), for the provenance of results."""
-    return "sbot-drake " + " ".join(sys.argv[1:]) if Path(sys.argv[0]).name == "sbot-drake" else ""
-
-
 def _positive(name: str, value, minimum=1):
     if value < minimum:
         raise OptionError(f"{name}: must be at least {minimum}, not {value}")
@@ -74,7 +68,7 @@ def _evolve(args) -> int:
     try:
         provenance = evolve_assembly(settings, out, resume=args.resume, log=lambda line: print(line, file=sys.stderr, flush=True),
                                      backend=args.backend, address=args.address,
-                                     command=_command_line())
+                                     command=args.command_line)
     except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM through cli.main's stopping.sigterm_interrupts
         print(evolution_stopped(stop, out), flush=True)
         return exit_status(stop)
@@ -168,7 +162,7 @@ def _transport(args) -> int:
           f"({', '.join(names)}) on {args.workers} worker(s)", flush=True)
     started = time.perf_counter()
     runs = {}
-    command = _command_line()
+    command = args.command_line
     # name -> (configuration, output folder)
     plan = {name: (dataclasses.replace(base, start_rule=CONFIGURATIONS[name][0], disabled=CONFIGURATIONS[name][1]),
                    out / name if args.compare else out) for name in names}

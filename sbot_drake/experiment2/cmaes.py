@@ -32,7 +32,7 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import make_evaluator
-from sbot_drake.experiment2.evolve import EvolutionSettings, append_generation_row, log_divergence, start_generations_csv
+from sbot_drake.experiment2.evolve import EvolutionSettings, append_generation_row, log_divergence, start_generations_csv, write_run_file
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -106,9 +106,8 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
         state = {"format": "sbot_drake.cmaes_checkpoint", "settings": asdict(settings), "engine_version": ENGINE_VERSION,
                  "generation": -1, "es": es, "history": {"generation": [], "best": [], "mean": [], "worst": []},
                  "best": {"fitness": -np.inf, "generation": -1, "x": None}}
-    atomic_write_text(out / "run.json", json.dumps({"method": "cmaes", "settings": asdict(settings), "engine_version": ENGINE_VERSION,
-                                                   "backend": backend, "workers": workers, "scenes": scenes,
-                                                   "command": command}, indent=2) + "\n")
+    write_run_file(out, {"method": "cmaes", "settings": asdict(settings), "engine_version": ENGINE_VERSION,
+                         "backend": backend, "workers": workers, "scenes": scenes}, command)
     rows_path = start_generations_csv(out, resumed)
     started = time.perf_counter()
     first = state["generation"] + 1

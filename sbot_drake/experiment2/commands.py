@@ -22,7 +22,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from sbot_drake.experiment1.commands import OptionError, _command_line, _positive
+from sbot_drake.experiment1.commands import OptionError, _positive
 from sbot_drake.stopping import evolution_stopped, exit_status
 
 
@@ -48,7 +48,7 @@ def _evolve_ctrnn(args) -> int:
     settings = EvolutionSettings(seed=args.seed, generations=args.generations, population=args.population,
                                  parents=args.parents if args.method == "ga" else 1, trials=args.trials, cycles=args.cycles)
     options = dict(backend=args.backend, workers=args.workers, scenes=args.scenes, address=args.address,
-                   resume=args.resume, command=_command_line(), log=lambda line, **_: print(line, file=sys.stderr, flush=True),
+                   resume=args.resume, command=args.command_line, log=lambda line, **_: print(line, file=sys.stderr, flush=True),
                    method=args.method, deadline=Deadline(args.time_limit))
     print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
           f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
@@ -118,7 +118,7 @@ def _postevaluate(args) -> int:
         raise OptionError(f"--out: {out / 'results.json'} exists; choose another folder or pass --force")
     results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
                            replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
-                           command=_command_line(), workers=args.workers, select=args.select)
+                           command=args.command_line, workers=args.workers, select=args.select)
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))

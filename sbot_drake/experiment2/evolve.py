@@ -6,7 +6,7 @@ default: 100 random genotypes of 1800 bits; each generation the best 20 are copi
 each genotype's clones drive the three s-bots of 5 trials of 600 cycles whose seeds derive
 from (run seed, generation). A run lives in one folder:
 
-    run.json          the settings (checked on --resume) and the command line
+    run.json          the settings (checked on --resume) and every command line that worked on it
     checkpoint.json   the GA's state after the last finished generation (atomic writes)
     fitness.csv       best, mean, worst per generation       fitness.png  Fig. 12
     generations.csv   per generation: diverged trials, evaluations/s, the evaluation's wall s (both methods)
@@ -22,6 +22,7 @@ import csv
 import json
 import time
 from dataclasses import asdict, dataclass
+from datetime import datetime, timezone
 from pathlib import Path
 
 from sbot_drake.evolution import GAConfig, GeneticAlgorithm, save_genotype
@@ -104,8 +105,8 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
     checkpoint = out / "checkpoint.json"
     if resume and not checkpoint.exists():
         resume = False  # run.json written, killed before generation 0 finished: start over
-    run_data = {"settings": asdict(settings), "engine_version": ENGINE_VERSION, "backend": backend, "workers": workers, "scenes": scenes, "command": command}
-    atomic_write_text(out / "run.json", json.dumps(run_data, indent=2) + "\n")
+    write_run_file(out, {"settings": asdict(settings), "engine_version": ENGINE_VERSION, "backend": backend,
+                         "workers": workers, "scenes": scenes}, command)
     rows_path = start_generations_csv(out, resume)
     started = time.perf_counter()
     first_generation = [None]
@@ -138,6 +139,27 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
         ga = GeneticAlgorithm(ENCODING, config, evaluate)
         ga.run(progress=progress, checkpoint_path=checkpoint, resume=resume)
     return _save_best(out, settings, command)
+
+
+def write_run_file(out: Path, data: dict, command: str) -> None:
+    """run.json (either method): the run's `data` (settings, engine version, backend), the
+    latest `command`, and `invocations`, every command that has worked on the run, oldest
+    first, each with its start in UTC. A resumed run's earlier invocations are kept; a file
+    written before the list existed (until 2026-12-18) held only its latest command, which
+    becomes the first entry, marked as such. An unreadable run.json is an error, left as it is."""
+    path = out / "run.json"
+    invocations = []
+    if path.exists():
+        try:
+            previous = json.loads(path.read_text())
+            invocations = list(previous.get("invocations") or
+                               [{"command": previous["command"], "started_utc": None,
+                                 "note": "the latest command before run.json listed every invocation"}])
+        except (ValueError, KeyError, TypeError, AttributeError) as error:
+            raise CheckpointError(f"{path}: not a run file ({error}); left unchanged") from None
+    started = datetime.now(timezone.utc).isoformat(timespec="seconds")
+    invocations.append({"command": command, "started_utc": started})
+    atomic_write_text(path, json.dumps({**data, "command": command, "invocations": invocations}, indent=2) + "\n")
 
 
 GENERATIONS_HEADER = "generation,best,mean,worst,diverged_trials,evaluations_per_s,wall_s\n"
