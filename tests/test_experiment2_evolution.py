@@ -357,12 +357,24 @@ def test_time_limit_stops_cleanly_after_a_generation_and_resume_finishes_the_run
     assert "--time-limit" in capsys.readouterr().err
 
 
+def test_screening_ranks_by_mean_fitness_or_by_success_rate_ties_to_the_earlier_candidate():
+    from sbot_drake.experiment2.selection import choose
+
+    rows = [{"screen_mean": 0.57, "screen_success": 0.35}, {"screen_mean": 0.18, "screen_success": 0.80},
+            {"screen_mean": 0.20, "screen_success": 0.80}, {"screen_mean": 0.57, "screen_success": 0.10}]
+    assert choose(rows, "fitness") == 0  # 0 and 3 tie on F: the earlier
+    assert choose(rows, "success") == 2  # 1 and 2 tie on success: the higher F
+    assert choose(rows[:2] + rows[1:2], "success") == 1  # a full tie: the earlier
+    with pytest.raises(ValueError, match="'median' is not one of fitness, success"):
+        choose(rows, "median")
+
+
 def test_select_screens_the_best_ever_and_the_latest_elites_on_their_own_trials(tmp_path, capsys):
     from sbot_drake.evolution.checkpoint import load_checkpoint
     from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
     from sbot_drake.experiment2.genotype import decode_genotype, load_network
     from sbot_drake.experiment2.postevaluate import fresh_seeds
-    from sbot_drake.experiment2.selection import candidates, screening_seeds, select
+    from sbot_drake.experiment2.selection import candidates, choose, screening_seeds, select
 
     run = tmp_path / "ga" / "run7"
     assert main(["evolve-ctrnn", "--seed", "7", "--generations", "2", "--population", "6", "--parents", "3",
@@ -389,17 +401,31 @@ def test_select_screens_the_best_ever_and_the_latest_elites_on_their_own_trials(
     post = tmp_path / "post" / "run7"
     assert main(["postevaluate-ctrnn", str(run), "--select", "2", "--out", str(post), "--trials", "2", "--no-replays"]) == 0
     results = json.loads((post / "results.json").read_text())
-    assert results["selection"] == {"trials": 2, "candidates": len(rows), "chosen": pick.label}
+    assert results["selection"] == {"trials": 2, "candidates": len(rows), "chosen": pick.label, "rank": "fitness"}
     assert results["provenance"]["candidate"] == pick.label and "screening" in results["provenance"]["selected_by"]
     assert json.loads((post / "network.json").read_text())["parameters"] == [float(v) for v in pick.parameters]
     assert len((post / "selection.csv").read_text().splitlines()) == len(rows) + 1
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(tmp_path / "report")]) == 0
-    assert "chosen on screening trials" in (tmp_path / "report" / "report.md").read_text()
+    assert "chosen on screening trials by mean F" in (tmp_path / "report" / "report.md").read_text()
     capsys.readouterr()
     assert main(["postevaluate-ctrnn", str(run / "best_genotype.json"), "--select", "2", "--out", str(tmp_path / "p2")]) == 2
     assert "needs a run folder" in capsys.readouterr().err
     assert main(["postevaluate-ctrnn", str(run), "--select", "-1", "--out", str(tmp_path / "p3")]) == 2
     assert "--select" in capsys.readouterr().err and not (tmp_path / "p2").exists() and not (tmp_path / "p3").exists()
+    assert main(["postevaluate-ctrnn", str(run), "--rank", "success", "--out", str(tmp_path / "p4")]) == 2
+    assert "give --select N as well" in capsys.readouterr().err and not (tmp_path / "p4").exists()
+    by_success = tmp_path / "post_success" / "run7"
+    assert main(["postevaluate-ctrnn", str(run), "--select", "2", "--rank", "success", "--out", str(by_success),
+                 "--trials", "1", "--no-replays"]) == 0
+    with open(by_success / "selection.csv", newline="") as stream:
+        table = list(csv.DictReader(stream))
+    assert [r["screen_mean"] for r in table] == [f"{r['screen_mean']:.6f}" for r in rows]  # the same screening
+    assert table[choose([{"screen_mean": float(r["screen_mean"]), "screen_success": float(r["screen_success"])}
+                         for r in table], "success")]["chosen"] == "1"
+    assert json.loads((by_success / "results.json").read_text())["provenance"]["rank"] == "success"
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post_success"), "--out",
+                 str(tmp_path / "report_success")]) == 0
+    assert "chosen on screening trials by success rate" in (tmp_path / "report_success" / "report.md").read_text()
     (tmp_path / "empty").mkdir()
     with pytest.raises(Exception, match="empty"):
         candidates(tmp_path / "empty")

@@ -5,7 +5,7 @@
                             [--resume] [--runs R] [--population 100 --parents 20
                             --trials 5 --cycles 600]
 
-    sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N]
+    sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N [--rank fitness|success]]
                                   [--profiles fast,planar,3d] [--workers K] [--no-replays] [--force]
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
@@ -113,12 +113,15 @@ def _postevaluate(args) -> int:
         raise OptionError(f"--select: {args.select} is negative; give a number of screening trials, or 0 for none")
     if args.select and not Path(args.genotype).is_dir():
         raise OptionError(f"--select: needs a run folder to take candidates from; {args.genotype} is a file")
+    if args.rank != "fitness" and not args.select:
+        raise OptionError(f"--rank {args.rank}: ranks the candidates of --select; give --select N as well")
     out = Path(args.out)
     if (out / "results.json").exists() and not args.force:
         raise OptionError(f"--out: {out / 'results.json'} exists; choose another folder or pass --force")
     results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
                            replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
-                           command=args.command_line, workers=args.workers, select=args.select)
+                           command=args.command_line, workers=args.workers, select=args.select,
+                           rank=args.rank)
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
@@ -147,6 +150,9 @@ def add_postevaluate_command(commands) -> None:
                       help="with a run folder: post-evaluate the best of its best-ever network and latest elites "
                       "on N fresh screening trials each (experiment2/selection.py; the table in selection.csv) "
                       "instead of its best-ever network; 0 (default): the best-ever network")
+    post.add_argument("--rank", choices=("fitness", "success"), default="fitness",
+                      help="with --select: choose the candidate with the highest screening mean fitness (default) or "
+                      "success rate (ties: mean fitness)")
     post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
     post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
     post.set_defaults(handler=_postevaluate)

@@ -218,11 +218,12 @@ def _write_fig15_trials(outcomes, events, path: Path) -> None:
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
-                 log=print, command: str = "", workers: int = 1, select: int = 0) -> dict:
+                 log=print, command: str = "", workers: int = 1, select: int = 0, rank: str = "fitness") -> dict:
     """Post-evaluate `genotype` (a genotype or parameters file, or a run folder: its best
     ever) into `out_dir`. With `select` > 0 and a run folder, the network is the one
     experiment2/selection.py chooses on `select` screening trials per candidate (the table
-    in selection.csv); the fresh trials are drawn independently of those."""
+    in selection.csv), ranked by `rank` (selection.RANKINGS); the fresh trials are drawn
+    independently of those."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
@@ -231,13 +232,14 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         from sbot_drake.experiment2.selection import select as screen, write_selection
 
         backend = "process" if workers > 1 else "serial"
-        pick, rows = screen(genotype, trials=select, seed=seed, backend=backend, workers=max(1, workers), log=log)
+        pick, rows = screen(genotype, trials=select, seed=seed, backend=backend, workers=max(1, workers), log=log,
+                           rank=rank)
         write_selection(rows, out / "selection.csv")
         for row in rows:
             log(f"  {row['candidate']}: run score {_fmt(row['run_score'])}, screening F {row['screen_mean']:.4f} "
                 f"({row['screen_se']:.4f}), success {row['screen_success']:.0%}{' <- chosen' if row.get('chosen') else ''}")
         parameters, provenance = pick.parameters, pick.provenance
-        selection = {"trials": select, "candidates": len(rows), "chosen": pick.label}
+        selection = {"trials": select, "candidates": len(rows), "chosen": pick.label, "rank": rank}
     else:
         parameters, provenance = load_network(genotype)
     seeds = fresh_seeds(seed, trials)

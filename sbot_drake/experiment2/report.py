@@ -131,13 +131,19 @@ def _post_run_folder(results: dict, results_path: Path) -> Path:
     return (genotype if genotype.is_dir() else genotype.parent).resolve()
 
 
+def _chosen_by(post: dict) -> str:
+    """How a post-evaluation's network was chosen among a run's candidates (selection.py)."""
+    ranked_by = {"fitness": "mean F", "success": "success rate"}.get(post.get("rank"), post.get("rank"))
+    return f"chosen on screening trials by {ranked_by}"
+
+
 def _post_label(post: dict | None) -> str:
     """'no', or 'yes (G)' with whether that is still the run's best network."""
     if not post:
         return "no"
     after = f" after {post['generations_run']} generations" if post.get("generations_run") is not None else ""
     if post.get("selected"):
-        return f"yes ({post['generation']}; {post['selected']}, chosen on screening trials{after})"
+        return f"yes ({post['generation']}; {post['selected']}, {_chosen_by(post)}{after})"
     note = {True: "; the run's current best", False: "; an earlier best"}.get(post.get("current"), "")
     return f"yes ({post['generation']}{note}{after})"
 
@@ -238,6 +244,7 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "fig13_phases": results.get("fig13", {}).get("phases"),
         "fig15": results.get("fig15", {}),
         "selected": results.get("selection", {}).get("chosen"),
+        "rank": results.get("selection", {}).get("rank", "fitness"),  # posts before --rank ranked by F
     }
 
 
@@ -343,7 +350,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
               + "; every run's best fitness: `fig12_runs.png`."]
     if best:
-        chosen = f" ({best.post['selected']}, chosen on screening trials)" if best.post.get("selected") else ""
+        chosen = f" ({best.post['selected']}, {_chosen_by(best.post)})" if best.post.get("selected") else ""
         lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
                       f"{best.post['generation']}{chosen}, `{best.post['folder']}`."]
     if any(run.post for run in report.runs):

@@ -15,10 +15,16 @@ Candidates (`candidates`):
 - CMA-ES: the run's best-ever point and the distribution's current mean.
 Screening (`select`): every candidate meets the same SCREEN_TRIALS (20) fresh trials of
 600 cycles in `fast`, on seeds of their own (`screening_seeds`: a stream disjoint from the
-GA's trial seeds and from the post-evaluation's fresh seeds); the candidate with the
-highest mean fitness F (Eq. 4, the objective evolution maximises) is chosen, ties to the
-earlier candidate. The verdict's 100 fresh trials are drawn independently of the
-screening trials, so choosing on the screening does not bias the verdict.
+GA's trial seeds and from the post-evaluation's fresh seeds); the candidate ranked first
+by `rank` is chosen, ties to the earlier candidate:
+- "fitness": the highest mean fitness F (Eq. 4, the objective evolution maximises);
+- "success": the highest success rate (all three assembled beyond x_Gamma, the statistic
+  a run's verdict counts), ties broken by mean F.
+The verdict's 100 fresh trials are drawn independently of the screening trials, so
+choosing on the screening does not bias the verdict, whichever ranking chose. Verdicts
+rank by "fitness" (the default), in every stage: "success" was measured to pick networks
+whose s-bots assemble just past x_Gamma and stay there (README, "Experiment 2 results";
+docs/CHOICES.md).
 """
 from __future__ import annotations
 
@@ -36,6 +42,11 @@ from sbot_drake.experiment2.genotype import decode_genotype, load_network
 
 SCREEN_TRIALS = 20  # fresh trials per candidate
 PARENTS = 20  # [paper] Sec. 5.1.2: the best 20 of a generation make the next (a run's default)
+RANKINGS = {  # --rank: the key a candidate's screening row is ranked by (module docstring)
+    "fitness": lambda row: (row["screen_mean"],),
+    "success": lambda row: (row["screen_success"], row["screen_mean"]),
+}
+_RANKED_BY = {"fitness": "highest mean F", "success": "highest success rate (ties: mean F)"}
 _SCREEN_STREAM = 3  # SeedSequence spawn key (1: the GA's trials, 2: post-evaluation's fresh trials)
 
 
@@ -91,11 +102,24 @@ def candidates(run_folder) -> list[Candidate]:
     raise CheckpointError(f"{folder}: no checkpoint.json (GA) or checkpoint.pkl (CMA-ES) to take candidates from")
 
 
+def _check_rank(rank: str) -> None:
+    if rank not in RANKINGS:
+        raise ValueError(f"rank: {rank!r} is not one of {', '.join(RANKINGS)}")
+
+
+def choose(rows: list[dict], rank: str = "fitness") -> int:
+    """The index of the screening row ranked first by `rank` (a key of RANKINGS), ties to
+    the earlier row; ValueError for an unknown ranking."""
+    _check_rank(rank)
+    return max(range(len(rows)), key=lambda i: (*RANKINGS[rank](rows[i]), -i))
+
+
 def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str = "process", workers: int = 2,
-           log=print) -> tuple[Candidate, list[dict]]:
+           log=print, rank: str = "fitness") -> tuple[Candidate, list[dict]]:
     """(the chosen candidate, one row per candidate: label, generation, run score, screening
     mean F, its standard error, success rate), every candidate screened on the same
-    `trials` fresh trials (module docstring)."""
+    `trials` fresh trials and ranked by `rank` (a key of RANKINGS; module docstring)."""
+    _check_rank(rank)  # before the screening's compute
     from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator, make_tasks, outcome_table
     from sbot_drake.experiment2.postevaluate import success
 
@@ -114,11 +138,12 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
             "screen_se": float(fitness.std(ddof=1) / np.sqrt(trials)) if trials > 1 else 0.0,
             "screen_success": float(np.mean([success(o) for o in row])),
             "diverged": sum(o.status != "ok" for o in row)})
-    chosen = int(np.argmax([r["screen_mean"] for r in rows]))
+    chosen = choose(rows, rank)
     rows[chosen]["chosen"] = True
     pick = offered[chosen]
-    pick.provenance = dict(pick.provenance, selected_by=f"highest mean F on {trials} screening trials (seed {seed}) "
-                           f"among {len(offered)} candidates", screen_mean=rows[chosen]["screen_mean"])
+    pick.provenance = dict(pick.provenance, selected_by=f"{_RANKED_BY[rank]} on {trials} screening trials (seed {seed}) "
+                           f"among {len(offered)} candidates", rank=rank, screen_mean=rows[chosen]["screen_mean"],
+                           screen_success=rows[chosen]["screen_success"])
     return pick, rows
 
 
