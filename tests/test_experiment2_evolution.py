@@ -230,12 +230,24 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert runs["ga", 5]["best_ever"] == max(float(row.split(",")[1]) for row in fitness)
     assert runs["ga", 5]["generations_done"] == 2 and runs["ga", 5]["post"]["profiles"]["fast"]["trials"] == 2
     assert "cycles" in runs["ga", 5]["post"]["profiles"]["fast"]["swarmbot"]  # carried into the report
+    from sbot_drake.experiment2.phases import PHASES
+    from sbot_drake.experiment2.report import _all_phases
+
+    with open(tmp_path / "post" / "run5" / "trials_fast.csv", newline="") as stream:
+        trial_rows = list(csv.DictReader(stream))
+    whole_repertoire = np.mean([all(row[phase] == "1" for phase in PHASES) for row in trial_rows])
+    assert runs["ga", 5]["post"]["profiles"]["fast"]["all_phases"] == whole_repertoire
+    assert _all_phases(tmp_path / "post" / "run5" / "trials_fast.csv") == whole_repertoire
+    hand_made = tmp_path / "trials_hand.csv"  # results.json from before "all_phases": counted from the trials
+    hand_made.write_text("seed," + ",".join(PHASES) + "\n1,1,1,1,1\n2,1,1,1,0\n3,0,0,0,0\n4,1,1,1,1\n")
+    assert _all_phases(hand_made) == 0.5 and _all_phases(tmp_path / "missing.csv") is None
     assert runs["ga", 5]["post"]["current"] is True  # the post-evaluated network is the run's best
     assert "yes (" in (out / "report.md").read_text() and "the run's current best" in (out / "report.md").read_text()
     assert runs["ga", 5]["verdict"].startswith("provisional") and runs["ga", 6]["verdict"] == "not post-evaluated"
     assert report["ga_vs_cmaes"][0]["generations"] == 2
     text = (out / "report.md").read_text()
     assert "| successful runs | 2 of 10 |" in text and "GA and CMA-ES" in text
+    assert "| all four phases in one trial (best group) | yes (Fig. 13) | 0% of fresh trials; Fig. 13: no |" in text
     disassembly_row = next(line for line in text.splitlines() if line.startswith("| disassembly"))
     assert "Fig. 15: " in disassembly_row and "of 2 trials reached the second high area" in disassembly_row
     assert (out / "fig12_runs.png").stat().st_size > 1000

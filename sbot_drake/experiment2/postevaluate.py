@@ -107,6 +107,7 @@ def summarise(outcomes) -> dict:
         "success_rate": float(np.mean([success(o) for o in outcomes])),
         "diverged": sum(o.status != "ok" for o in outcomes),
         "phases": {name: float(np.mean([f[name] for f in found])) for name in PHASES},
+        "all_phases": float(np.mean([all(f.values()) for f in found])),  # the whole repertoire in one trial (Fig. 13)
         "swarmbot": swarmbot_motion(outcomes),
     }
 

@@ -31,6 +31,7 @@ when runs with those verdicts exist.
 """
 from __future__ import annotations
 
+import csv
 import json
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -238,14 +239,27 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "genotype": results.get("genotype"),  # what the command was given
         "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
-        "profiles": {name: {k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se",
-                                                                 "success_rate", "diverged", "phases", "swarmbot")}
+        "profiles": {name: {"all_phases": _all_phases(results_path.parent / f"trials_{name}.csv"),
+                            **{k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se", "success_rate",
+                                                                    "diverged", "phases", "all_phases", "swarmbot")}}
                      for name, p in results["profiles"].items()},
         "fig13_phases": results.get("fig13", {}).get("phases"),
         "fig15": results.get("fig15", {}),
         "selected": results.get("selection", {}).get("chosen"),
         "rank": results.get("selection", {}).get("rank", "fitness"),  # posts before --rank ranked by F
     }
+
+
+def _all_phases(trials_csv: Path) -> float | None:
+    """The share of a post-evaluation's trials that show all four phases, from its per-trial
+    CSV, for results.json files written before they held it ("all_phases", 2026-12-18);
+    None without the CSV or its phase columns."""
+    try:
+        with open(trials_csv, newline="") as stream:
+            rows = list(csv.DictReader(stream))
+        return float(np.mean([all(row[phase] == "1" for phase in PHASES) for row in rows])) if rows else None
+    except (OSError, KeyError):
+        return None
 
 
 def _disassembly_cell(post: dict | None) -> str:
@@ -344,6 +358,11 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
             in_fig13 = (best.post.get("fig13_phases") or {}).get(phase)
             ours = f"{_percent(share)} of fresh trials; Fig. 13: {'yes' if in_fig13 else 'no'}"
         lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
+    repertoire = best.post["profiles"].get("fast", {}).get("all_phases") if best else None
+    lines.append("| all four phases in one trial (best group) | yes (Fig. 13) | "
+                 + (f"{_percent(repertoire)} of fresh trials; Fig. 13: "
+                    f"{'yes' if all((best.post.get('fig13_phases') or {}).get(p) for p in PHASES) else 'no'}"
+                    if best else "-") + " |")
     lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | {_disassembly_cell(best.post if best else None)} |")
     examples = fig12_examples(report)
     lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed}: {run.verdict})"
@@ -356,16 +375,17 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     if any(run.post for run in report.runs):
         lines += ["", "## Post-evaluations and transfer (evolved in fast; fresh trials per profile)", "",
                   "| run | generation | profile | trials | mean F (standard error) | success | diverged | "
-                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | {SWARMBOT_HEADER} |",
-                  "|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 1)]
+                  + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | all four | {SWARMBOT_HEADER} |",
+                  "|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 2)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
                 lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {_profile_cells(p)} |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
                   "| folder | network | engine version of the post-evaluation | profile | trials | mean F (standard error) "
-                  "| success | diverged | " + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | {SWARMBOT_HEADER} |",
-                  "|---|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 1)]
+                  "| success | diverged | " + " | ".join(phase.replace("_", " ") for phase in PHASES)
+                  + f" | all four | {SWARMBOT_HEADER} |",
+                  "|---|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 2)]
         for other in report.others:
             network = f"`{other['genotype']}`" + (f" ({other['candidate']})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
@@ -385,11 +405,12 @@ SWARMBOT_HEADER = "swarm-bot of three: speed, moving, treel axis off x (median)"
 
 def _profile_cells(p: dict) -> str:
     """One profile's post-evaluation as table cells: trials, mean F (standard error), success,
-    diverged, the share of trials showing each phase, and how its swarm-bots of three move
+    diverged, the share of trials showing each phase and all four, and how its swarm-bots of three move
     ('-' for post-evaluations made before it was recorded)."""
     se = f" ({p['fitness_se']:.3f})" if "fitness_se" in p else ""
     return (f"{p['trials']} | {p['mean_fitness']:.3f}{se} | {_percent(p['success_rate'])} | {p['diverged']} | "
-            + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES) + f" | {_swarmbot_cell(p.get('swarmbot'))}")
+            + " | ".join(_percent(p["phases"].get(phase)) for phase in PHASES)
+            + f" | {_percent(p.get('all_phases'))} | {_swarmbot_cell(p.get('swarmbot'))}")
 
 
 def _swarmbot_cell(swarmbot: dict | None) -> str:
