@@ -27,6 +27,7 @@ K_V = params.DRIVE_VELOCITY_GAIN  # 33.6 N/(m/s)
 GRIP_GAP = 0.010  # m: ring edge 10 mm beyond the gripper's body edge, inside the light
 #                   barrier's window [GRIPPER_BARRIER_MIN, GRIPPER_BARRIER_MAX] = [-4, 20] mm
 GRIP_DISTANCE = 2 * params.SBOT_RADIUS + GRIP_GAP  # 0.126 m between gripper and gripped centres
+PREY_DISTANCE = params.PREY_RADIUS + params.SBOT_RADIUS + GRIP_GAP  # m between gripper and prey centres
 PULL_START = 0.5  # s: when the puller of `pulling_pairs` starts backing away
 PAIR_SPACING = 0.6  # m between the pairs of `pulling_pairs` (far beyond every barrier)
 

@@ -18,16 +18,13 @@ import math
 
 import numpy as np
 import pytest
-from conftest import K_V, V_MAX, run_script, scenario, step, wrap
+from conftest import GRIP_DISTANCE, K_V, PREY_DISTANCE, V_MAX, run_script, scenario, step, wrap
 from pydrake.systems.framework import EventStatus
 
 from sbot_drake import params
 from sbot_drake.trial import TrialRunner
 
-R = params.SBOT_RADIUS
 F = params.PREY_FRICTION_FORCE
-PREY_DISTANCE = params.PREY_RADIUS + R + 0.010  # gripper centre to prey centre (10 mm gap)
-GRIP_DISTANCE = 2 * R + 0.010
 DRIVE = 1.0  # s: when the team starts driving +x at full speed
 
 
