@@ -211,6 +211,9 @@ def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
 
     offered = candidates(tmp_path / "whole")  # CMA-ES: the best-ever point and the distribution's mean
     assert [c.label for c in offered] == ["best ever", "distribution mean after generation 3"]
+    state = subprocess.run([sys.executable, str(Path(__file__).resolve().parent.parent / "experiments" / "cmaes_state.py"),
+                            str(tmp_path / "whole")], capture_output=True, text=True, check=True).stdout
+    assert "after generation 3 (4 cma iterations)" in state and "started at 0.25" in state and "of 225" in state
 
 
 def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
