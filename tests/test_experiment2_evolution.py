@@ -438,9 +438,17 @@ def test_select_screens_the_best_ever_and_the_latest_elites_on_their_own_trials(
     assert table[choose([{"screen_mean": float(r["screen_mean"]), "screen_success": float(r["screen_success"])}
                          for r in table], "success")]["chosen"] == "1"
     assert json.loads((by_success / "results.json").read_text())["provenance"]["rank"] == "success"
-    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post_success"), "--out",
+    # an analysis, not a verdict: listed on its own, the run's verdict still from the mean-F choice
+    (tmp_path / "post" / "run7_success").mkdir()
+    for name in ("results.json", "trials_fast.csv"):
+        (tmp_path / "post" / "run7_success" / name).write_text((by_success / name).read_text())
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out",
                  str(tmp_path / "report_success")]) == 0
-    assert "chosen on screening trials by success rate" in (tmp_path / "report_success" / "report.md").read_text()
+    data = json.loads((tmp_path / "report_success" / "report.json").read_text())
+    assert data["runs"][0]["post"]["folder"] == str(post) and data["runs"][0]["post"]["rank"] == "fitness"
+    assert [o["folder"] for o in data["other_post_evaluations"]] == [str(tmp_path / "post" / "run7_success")]
+    text = (tmp_path / "report_success" / "report.md").read_text()
+    assert "run7_success` |" in text and "chosen on screening trials by success rate) |" in text
     (tmp_path / "empty").mkdir()
     with pytest.raises(Exception, match="empty"):
         candidates(tmp_path / "empty")

@@ -10,7 +10,9 @@ simulated here:
   genotype file inside it) it evaluated, with the generation it came from; a run
   post-evaluated more than once is joined with the post-evaluation of its latest genotype.
   A post-evaluation of a network from none of the runs (a network file elsewhere, e.g. an
-  archived run's re-evaluated with today's engine) is listed on its own.
+  archived run's re-evaluated with today's engine) is listed on its own, and so is one
+  whose network the screening chose by another ranking than the verdicts'
+  (`--rank success`; selection.VERDICT_RANK).
 
 A run counts as successful when its post-evaluation in `fast` on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
@@ -43,6 +45,7 @@ from sbot_drake.evolution.history import read_fitness_csv
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
+from sbot_drake.experiment2.selection import VERDICT_RANK
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
 UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, post-evaluated before the run's last generation
@@ -208,6 +211,9 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 report.others.append(_post_summary(results, results_path))  # a network from elsewhere
                 continue
             summary = _post_summary(results, results_path)
+            if summary["selected"] and summary["rank"] != VERDICT_RANK:
+                report.others.append(summary)  # an analysis (--rank success): verdicts rank by mean F
+                continue
             if run.post is not None and _made_later(run.post, summary):
                 continue  # a post-evaluation made earlier in the run, or of an older genotype
             run.post = summary
@@ -387,7 +393,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                   + f" | all four | {SWARMBOT_HEADER} |",
                   "|---|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 2)]
         for other in report.others:
-            network = f"`{other['genotype']}`" + (f" ({other['candidate']})" if other.get("candidate") else "")
+            chosen = f", {_chosen_by(other)}" if other.get("selected") else ""
+            network = f"`{other['genotype']}`" + (f" ({other['candidate']}{chosen})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
                 lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | {name} | "
                              f"{_profile_cells(p)} |")

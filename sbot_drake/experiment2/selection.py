@@ -46,6 +46,7 @@ RANKINGS = {  # --rank: the key a candidate's screening row is ranked by (module
     "fitness": lambda row: (row["screen_mean"],),
     "success": lambda row: (row["screen_success"], row["screen_mean"]),
 }
+VERDICT_RANK = "fitness"  # the ranking a run's verdict is made with (module docstring; report-ctrnn)
 _RANKED_BY = {"fitness": "highest mean F", "success": "highest success rate (ties: mean F)"}
 _SCREEN_STREAM = 3  # SeedSequence spawn key (1: the GA's trials, 2: post-evaluation's fresh trials)
 
