@@ -45,7 +45,7 @@ from sbot_drake.evolution.history import read_fitness_csv
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
-from sbot_drake.experiment2.selection import VERDICT_RANK
+from sbot_drake.experiment2.selection import RANK_NAMES, VERDICT_RANK
 
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
 UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, post-evaluated before the run's last generation
@@ -137,8 +137,7 @@ def _post_run_folder(results: dict, results_path: Path) -> Path:
 
 def _chosen_by(post: dict) -> str:
     """How a post-evaluation's network was chosen among a run's candidates (selection.py)."""
-    ranked_by = {"fitness": "mean F", "success": "success rate"}.get(post.get("rank"), post.get("rank"))
-    return f"chosen on screening trials by {ranked_by}"
+    return f"chosen on screening trials by {RANK_NAMES.get(post.get('rank'), post.get('rank'))}"
 
 
 def _post_label(post: dict | None) -> str:
@@ -245,15 +244,23 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "genotype": results.get("genotype"),  # what the command was given
         "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
-        "profiles": {name: {"all_phases": _all_phases(results_path.parent / f"trials_{name}.csv"),
-                            **{k: v for k, v in p.items() if k in ("trials", "mean_fitness", "fitness_se", "success_rate",
-                                                                    "diverged", "phases", "all_phases", "swarmbot")}}
+        "profiles": {name: _profile_summary(p, results_path.parent / f"trials_{name}.csv")
                      for name, p in results["profiles"].items()},
         "fig13_phases": results.get("fig13", {}).get("phases"),
         "fig15": results.get("fig15", {}),
         "selected": results.get("selection", {}).get("chosen"),
         "rank": results.get("selection", {}).get("rank", "fitness"),  # posts before --rank ranked by F
     }
+
+
+def _profile_summary(profile: dict, trials_csv: Path) -> dict:
+    """What the report keeps of one profile's results; `all_phases` counted from the trials
+    CSV only where results.json lacks it."""
+    kept = {k: v for k, v in profile.items()
+            if k in ("trials", "mean_fitness", "fitness_se", "success_rate", "diverged", "phases", "all_phases", "swarmbot")}
+    if "all_phases" not in kept:
+        kept["all_phases"] = _all_phases(trials_csv)
+    return kept
 
 
 def _all_phases(trials_csv: Path) -> float | None:

@@ -47,7 +47,7 @@ RANKINGS = {  # --rank: the key a candidate's screening row is ranked by (module
     "success": lambda row: (row["screen_success"], row["screen_mean"]),
 }
 VERDICT_RANK = "fitness"  # the ranking a run's verdict is made with (module docstring; report-ctrnn)
-_RANKED_BY = {"fitness": "highest mean F", "success": "highest success rate (ties: mean F)"}
+RANK_NAMES = {"fitness": "mean F", "success": "success rate"}  # what each ranking ranks by, in words
 _SCREEN_STREAM = 3  # SeedSequence spawn key (1: the GA's trials, 2: post-evaluation's fresh trials)
 
 
@@ -142,7 +142,7 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
     chosen = choose(rows, rank)
     rows[chosen]["chosen"] = True
     pick = offered[chosen]
-    pick.provenance = dict(pick.provenance, selected_by=f"{_RANKED_BY[rank]} on {trials} screening trials (seed {seed}) "
+    pick.provenance = dict(pick.provenance, selected_by=f"highest {RANK_NAMES[rank]}{' (ties: mean F)' if rank != 'fitness' else ''} on {trials} screening trials (seed {seed}) "
                            f"among {len(offered)} candidates", rank=rank, screen_mean=rows[chosen]["screen_mean"],
                            screen_success=rows[chosen]["screen_success"])
     return pick, rows
