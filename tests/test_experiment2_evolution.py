@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -216,11 +217,33 @@ def test_cmaes_runs_resumes_identically_and_is_post_evaluated(tmp_path):
     assert "after generation 3 (4 cma iterations)" in state and "started at 0.25" in state and "of 225" in state
 
 
+def _check_generation_times(log: str, tmp_path: Path) -> None:
+    """experiments/generation_times.py on the log of two GA runs and a CMA-ES run: one row
+    per (invocation, run), walls as printed; a progress line before any header is refused."""
+    script = Path(__file__).resolve().parent.parent / "experiments" / "generation_times.py"
+    path = tmp_path / "log.txt"
+    path.write_text(log)
+    printed = [float(wall) for wall in re.findall(r"trials/s, ([\d.]+) s, ETA", log)]
+    output = subprocess.run([sys.executable, str(script), str(path)], capture_output=True, text=True, check=True).stdout
+    rows = [line.split() for line in output.splitlines()[2:]]
+    assert [row[:5] for row in rows] == [["1", "ga", "5", "0-1", "2"], ["1", "ga", "6", "0-1", "2"],
+                                         ["2", "cmaes", "5", "0-1", "2"]]
+    assert [float(row[5]) for row in rows] == [round(float(np.median(printed[k:k + 2])), 1) for k in (0, 2, 4)]
+    path.write_text(log.split("\n", 1)[1])  # the GA's header cut off
+    refused = subprocess.run([sys.executable, str(script), str(path)], capture_output=True, text=True)
+    assert refused.returncode == 2 and "before any invocation's header" in refused.stderr
+
+
 def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     small = ["--generations", "2", "--population", "4", "--trials", "1", "--cycles", "20", "--backend", "serial",
              "--scenes", "2"]
     assert main(["evolve-ctrnn", "--seed", "5", "--runs", "2", "--parents", "2", *small, "--out", str(tmp_path / "ga")]) == 0
     assert main(["evolve-ctrnn", "--method", "cmaes", "--seed", "5", *small, "--out", str(tmp_path / "es" / "run5")]) == 0
+    captured = capsys.readouterr()  # the headers on stdout, the progress lines on stderr: the log holds both
+    headers = iter(line for line in captured.out.splitlines() if line.startswith("Experiment 2 evolution"))
+    progress = iter(line for line in captured.err.splitlines() if "trials/s" in line)
+    log = [next(headers), *(next(progress) for _ in range(4)), next(headers), *progress]  # GA runs 5, 6; CMA-ES
+    _check_generation_times("\n".join(log) + "\n", tmp_path)
     assert main(["postevaluate-ctrnn", str(tmp_path / "ga" / "run5"), "--out", str(tmp_path / "post" / "run5"),
                  "--trials", "2", "--no-replays"]) == 0
     out = tmp_path / "report"
