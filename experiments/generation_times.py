@@ -19,8 +19,8 @@ import statistics
 import sys
 from pathlib import Path
 
-HEADER = re.compile(r"^Experiment 2 evolution \((\w+)\):")
-PROGRESS = re.compile(r"^(cmaes )?run (\d+) generation (\d+)/(\d+): .*?, ([\d.]+) trials/s, ([\d.]+) s, ETA")
+HEADER = re.compile(r"^Experiment 2 evolution \(\w+\):")
+PROGRESS = re.compile(r"^(cmaes )?run (\d+) generation (\d+)/\d+: .*?, [\d.]+ trials/s, ([\d.]+) s, ETA")
 
 
 def invocations(text: str, source: str = "log") -> list[dict]:
@@ -28,8 +28,7 @@ def invocations(text: str, source: str = "log") -> list[dict]:
     method, run, first and last generation (0-based), count, median/min/max wall s."""
     rows, current, invocation = [], None, 0
     for number, line in enumerate(text.splitlines(), 1):
-        header = HEADER.match(line)
-        if header:
+        if HEADER.match(line):
             invocation += 1
             current = None
             continue
@@ -39,7 +38,7 @@ def invocations(text: str, source: str = "log") -> list[dict]:
         if invocation == 0:
             raise ValueError(f"{source}, line {number}: a progress line before any invocation's header")
         method = "cmaes" if progress.group(1) else "ga"
-        run, generation, wall = int(progress.group(2)), int(progress.group(3)) - 1, float(progress.group(6))
+        run, generation, wall = int(progress.group(2)), int(progress.group(3)) - 1, float(progress.group(4))
         if current is None or (current["run"], current["method"]) != (run, method):
             current = {"invocation": invocation, "method": method, "run": run, "first": generation, "walls": []}
             rows.append(current)
