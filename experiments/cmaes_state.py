@@ -1,4 +1,4 @@
-"""Where a CMA-ES run's search distribution stands (README, "Experiment 2 results").
+"""Where a CMA-ES run's search distribution stands (docs/EXPERIMENT2_NOTES.md, section 6).
 
     .venv/bin/python experiments/cmaes_state.py experiments/ctrnn_cmaes/run1
 

@@ -1,4 +1,4 @@
-"""Time per generation of Experiment 2's evolutions, per invocation (README, "Time per generation").
+"""Time per generation of Experiment 2's evolutions, per invocation (docs/EXPERIMENT2_NOTES.md, section 1).
 
     .venv/bin/python experiments/generation_times.py experiments/ctrnn/log.txt experiments/ctrnn_cmaes/log.txt
 

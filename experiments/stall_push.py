@@ -1,5 +1,5 @@
 """How hard one s-bot pushes at stall, by profile and heading (docs/CHOICES.md, "How the
-planar model drives"; README, Experiment 2 results: the 3d transfer gap).
+planar model drives"; docs/EXPERIMENT2_NOTES.md, sections 2 and 3: the 3d transfer gap).
 
     .venv/bin/python experiments/stall_push.py
 

@@ -1,5 +1,5 @@
 """Does a swarm-bot move alike in fast, planar and 3d when its members drive alike? The
-README's note on the 3d transfer gap: is it the running gear or the closed loop?
+3d transfer gap of docs/EXPERIMENT2_NOTES.md, section 3: is it the running gear or the closed loop?
 
     .venv/bin/python experiments/swarmbot_pull.py [NETWORK] [--trials N]
 
@@ -15,8 +15,8 @@ connections at the end. Patterns (headings front to back, deg; treel speeds):
 - tug: 0, 0, 180, all at full speed (two against one).
 The turn on the spot overshoots a little, the same in every profile (the headings printed).
 
-Then an evolved network (default: the version-1 network of the README's Experiment 2
-results) on its first N fresh trials (default 10) in `fast` (batched engine) and `3d`
+Then an evolved network (default: the version-1 network of docs/EXPERIMENT2_NOTES.md,
+section 3) on its first N fresh trials (default 10) in `fast` (batched engine) and `3d`
 (cluster): over the cycles in which the three s-bots are one swarm-bot, how fast it moves
 and how the chassis lie against the corridor's axis (the light is along +x).
 """

@@ -1,10 +1,10 @@
 """Where an evolved network's s-bots are, cycle by cycle, in fast, planar and 3d (the
-README's note on why run 1's best genotype fails in 3d).
+note on why evolved networks fail in 3d: docs/EXPERIMENT2_NOTES.md, sections 2 and 3).
 
     .venv/bin/python experiments/transfer_trajectories.py [RUN_DIR_OR_GENOTYPE] [--seed N] [--cycles C]
                                                           [--every K] [--state] [--no-control]
 
-Runs one trial of the network (default: the network the README's note is about, GA run 1's
+Runs one trial of the network (default: the network of that note's section 3, GA run 1's
 best-ever of generation 105 under engine version 1, experiments/engine_v1/ctrnn/post/run1;
 seed: the first fresh trial of its post-evaluation) in the batched engine (fast) and on the
 cluster in planar and 3d, and prints each s-bot's x and y (m) every K cycles (25) and its

@@ -117,8 +117,8 @@ def swarmbot_motion(outcomes) -> dict:
     assembled_motion): trials with one, cycles assembled, its mean speed (m/s), the share of
     those cycles in which it moves faster than 1 cm/s, and the median and quartiles of the
     chassis' treel axes against the corridor's axis (deg in [0, 90]). A network whose
-    members pull far off the axis moves in `fast` and stalls on wheels (README, the 3d
-    transfer gap)."""
+    members pull far off the axis moves in `fast` and stalls on wheels (docs/EXPERIMENT2_NOTES.md,
+    section 3)."""
     from sbot_drake.experiment2.swarmbot_mechanics import assembled_motion
 
     parts = [assembled_motion(o.trace) for o in outcomes]

@@ -23,7 +23,7 @@ by `rank` is chosen, ties to the earlier candidate:
 The verdict's 100 fresh trials are drawn independently of the screening trials, so
 choosing on the screening does not bias the verdict, whichever ranking chose. Verdicts
 rank by "fitness" (the default), in every stage: "success" was measured to pick networks
-whose s-bots assemble just past x_Gamma and stay there (README, "Experiment 2 results";
+whose s-bots assemble just past x_Gamma and stay there (docs/EXPERIMENT2_NOTES.md, section 4;
 docs/CHOICES.md).
 """
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """How a swarm-bot of three moves in each profile when its members drive in set patterns,
-and how an evolved network's swarm-bots lie and move: the measurements behind the README's
-note on the 3d transfer gap (experiments/swarmbot_pull.py prints them; tests/
+and how an evolved network's swarm-bots lie and move: the measurements behind
+docs/EXPERIMENT2_NOTES.md, section 3, the 3d transfer gap (experiments/swarmbot_pull.py prints them; tests/
 test_swarmbot_mechanics.py keeps the agreements and the gap).
 
 A pattern's chain: three scripted s-bots along +x at y = 0.5 m, each gripping the one in
