@@ -8,7 +8,7 @@ path, 0.3 m ahead, heading 90 deg (along the world's y axis) and 45 deg (diagona
 world axes). Printed over the last of 4 s, noise off: the traction force on the chassis
 (fx, fy in the chassis frame, N; |F|) and the two treel forces from the motor readings (N).
 The drive's force limit is params.DRIVE_FORCE_LIMIT (3.88 N). Then, in 3d, where the
-weight rests (wheels, casters: vertical force, N) and how fast the wheels slip (m/s), at
+weight rests (axle and end wheels: vertical force, N) and how fast the wheels slip (m/s), at
 rest and pushing.
 """
 import math

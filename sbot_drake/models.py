@@ -9,9 +9,10 @@ z up, x forward (the gripper's direction on the turret).
 The s-bot (two variants of one description):
 - `sbot_planar.sdf`: world -x-> base_x -y-> base_y -yaw-> chassis (prismatic, prismatic,
   revolute joints, each later given a velocity servo: the planar treels drive).
-- `sbot_3d.sdf`: chassis is a free body resting on two driven wheels and two
-  frictionless, softly sprung ball casters; the wheels (thin ellipsoids inside the body)
-  touch the ground with friction and carry most of the weight.
+- `sbot_3d.sdf`: chassis is a free body on two treels, each a driven wheel under the axle
+  and two small end wheels (geared to it by coupler constraints that world.py adds), all
+  thin ellipsoids that touch the ground with friction; standing level the s-bot rests on
+  its axle wheels, tilting it puts its end wheels down.
 - Both: chassis -turret_joint-> turret_base -turret_release-> turret (both revolute about z).
   turret_joint carries the turret motor; turret_release is a passive bearing kept locked
   except when the controller frees the turret (Exp. 2), so a free turret is a real free
@@ -175,9 +176,8 @@ def sbot_sdf(profile: str) -> str:
     if profile == "planar":
         chassis_mass = params.CHASSIS_MASS
         base = _planar_base("chassis")
-        casters = ""
     elif profile == "3d":
-        chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS
+        chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS - 4 * params.END_WHEEL_MASS
         wr = params.WHEEL_RADIUS
         base = "".join(
             f'<link name="wheel_{side}">{_pose(y=sign * params.AXLE_TRACK / 2, z=wr)}'
@@ -194,12 +194,20 @@ def sbot_sdf(profile: str) -> str:
             + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
             for side, sign in (("left", 1), ("right", -1))
         )
-        # Frictionless ball casters keep the chassis level; the wheels carry the drive and,
-        # the casters being soft (CASTER_STIFFNESS_3D), 91% of the weight.
-        casters = "".join(
-            _collision(f"caster_{name}", _sphere(params.CASTER_RADIUS), _pose(x=x, z=params.CASTER_RADIUS), 0.0,
-                       params.CASTER_STIFFNESS_3D)
-            for name, x in (("front", params.CASTER_OFFSET), ("back", -params.CASTER_OFFSET))
+        # Each treel's two end wheels, geared to its axle wheel (world.py), sit
+        # END_WHEEL_CLEARANCE above the floor while the chassis stands level and catch it,
+        # still driving, when it tilts (pressed into a wall, pulled, accelerating).
+        er = params.END_WHEEL_RADIUS
+        base += "".join(
+            f'<link name="wheel_{side}_{end}">{_pose(x=x, y=sign * params.AXLE_TRACK / 2, z=er + params.END_WHEEL_CLEARANCE)}'
+            + _cylinder_inertial(params.END_WHEEL_MASS, er, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
+            + _visual("wheel", _cylinder(er, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
+            + _collision("end_wheel", _ellipsoid(er, params.WHEEL_WIDTH / 2, er), _pose(), params.WHEEL_FRICTION_3D,
+                         params.WHEEL_STIFFNESS_3D)
+            + "</link>"
+            + _joint(f"wheel_{side}_{end}_joint", "revolute", "chassis", f"wheel_{side}_{end}", (0, 1, 0))
+            for side, sign in (("left", 1), ("right", -1))
+            for end, x in (("front", params.END_WHEEL_OFFSET), ("back", -params.END_WHEEL_OFFSET))
         )
     else:
         raise ValueError(f"unknown model profile {profile!r}")
@@ -207,7 +215,6 @@ def sbot_sdf(profile: str) -> str:
         '<link name="chassis">'
         + _cylinder_inertial(chassis_mass, 0.7 * params.SBOT_RADIUS, params.CHASSIS_HEIGHT, params.CHASSIS_HEIGHT / 2)
         + _chassis_visuals()
-        + casters
         + "</link>"
     )
     body = chassis + base + _turret_and_jaw()

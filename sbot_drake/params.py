@@ -48,21 +48,29 @@ WHEEL_WIDTH = 0.015  # m [choice] 3d profile: the wheel's width; its collision s
 #   ellipsoid of radii (WHEEL_RADIUS, WHEEL_WIDTH / 2, WHEEL_RADIUS), so it reaches 0.0577 m
 #   from the centre, inside the 0.058 m body (a sphere of the wheel's radius reached 0.073 m
 #   and a puller's turret pressed on it: traction 2.37 N against 3.79 N in a pulled pair);
-#   the wheels and casters collide with the floor only (world.py)
-CASTER_RADIUS = 0.008  # m [choice] 3d profile: two frictionless ball casters keep it level,
-CASTER_OFFSET = 0.04  # m [choice] ... in front of and behind the axle
-WHEEL_STIFFNESS_3D = 1.0e5  # N/m [choice] 3d profile: the wheels' point-contact stiffness
-#   (in series with the floor's GROUND_STIFFNESS: 5e4 N/m) ...
-CASTER_STIFFNESS_3D = 5.0e3  # N/m [choice] ... and the casters' (in series 4.8e3), sprung
-#   casters: standing level, the wheels carry 91% of the weight as the real treels carry all
-#   of it. With both at CONTACT_STIFFNESS (the first model) the casters carried half, the wheels
-#   slipped at 0.75 x 3.2-3.7 N = 2.4-2.8 N, below the motor's 3.88 N, and four s-bots in line
-#   pushed 10.0 N and could not move the prey (13.6 N). The chassis still tilts < 0.1 deg
+#   the wheels collide with the floor only (world.py)
+END_WHEEL_RADIUS = 0.008  # m [choice] 3d profile: each treel is its driven wheel under the axle
+#   and two small end wheels geared to it (coupler constraints, world.py: the same rim speed,
+#   as a track's wheels have), so every contact that can carry weight also drives. Until
+#   2026-12-18 they were two frictionless ball casters on the chassis' axis; pressed into a
+#   wall, the s-bot tilted its weight onto the back one and pushed 2.71 N instead of 3.88 N
+#   (docs/CHOICES.md, "3d profile")
+END_WHEEL_OFFSET = 0.04  # m [choice] ... in front of and behind the axle
+END_WHEEL_CLEARANCE = 1.0e-4  # m [choice] ... whose lowest points sit this much above the axle
+#   wheels': standing, the s-bot rests on its axle wheels alone (0.065 mm deep, REST_SINK_3D),
+#   as a real treel pivots on its central wheel, and spins on the spot without skidding the
+#   end wheels; tilting by 0.05 deg puts an end wheel down. With 0.3 mm the chassis rocked
+#   enough to read 0.015 N of traction spinning freely (tests/test_traction.py: < 0.01 N)
+END_WHEEL_MASS = 0.005  # kg [choice] ... each, part of CHASSIS_MASS
+MODEL_3D_VERSION = 2  # the 3d profile's s-bot: 1, on two frictionless casters (until
+#   2026-12-18); 2, on treels with geared end wheels. A post-evaluation in 3d records it in its
+#   results.json (older ones have none: version 1), and report-ctrnn labels 3d rows with it
+WHEEL_STIFFNESS_3D = 1.0e5  # N/m [choice] 3d profile: every wheel's point-contact stiffness
+#   (in series with the floor's GROUND_STIFFNESS: 5e4 N/m)
 WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against the floor's
 #   0.6 Drake's combination 2 mu_a mu_b / (mu_a + mu_b) gives 0.75, so that, as in the planar
-#   model, the motor's force limit bounds the push before the two wheels slip (in 3d the
-#   casters carry the 9% of the weight the real treels carry: at 0.6 the wheels would slip
-#   at 3.5 N; at 0.75 at 4.4 N)
+#   model, the motor's force limit (3.88 N) bounds the push before the wheels slip (at
+#   0.75 x 6.47 N = 4.85 N; at 0.6 the two would coincide)
 PREY_MASS = 2.310  # kg [paper] Sec. 4.1
 PREY_FRICTION = TRACTION_FRICTION  # [choice] same floor: the prey resists like 3.5 s-bots
 #   (2.31 / 0.66 = 3.5), so three cannot move it and four can [paper Sec. 4.1]
@@ -125,16 +133,14 @@ PREY_FOOT_CIRCLE_3D = PREY_RADIUS * 2 / 3  # m [choice] the feet's circle: their
 #   (PREY_YAW_FRICTION_TORQUE); the octagon holds the prey upright against a push at ring
 #   height up to 22.7 N x 0.062 m / 0.045 m = 31 N
 PREY_FOOT_RADIUS_3D = 0.005  # m [choice]
-PREY_FOOT_STIFFNESS_3D = WHEEL_STIFFNESS_3D  # N/m [choice] each foot carries 2.8 N, each
-#   wheel ~2.9 N: with the same stiffness the prey and the s-bots rest at the same height
-#   (0.06 mm deep), so a weld made between them carries none of the prey's weight. With the
-#   feet at CONTACT_STIFFNESS the prey sank 0.1 mm deeper, the welds held 1.4 N of its weight
-#   up, its friction fell 6% and four s-bots moved it at 5.3 cm/s (now 4.8; hand 4.9)
-
 # --- contact ------------------------------------------------------------------------------
 CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
 GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: an s-bot's
-#   6.5 N weight on its wheels and casters sinks it by about 0.06 mm
+#   6.5 N weight on its axle wheels sinks it by 0.065 mm (REST_SINK_3D)
+REST_SINK_3D = SBOT_MASS * GRAVITY / 2 / (1 / (1 / WHEEL_STIFFNESS_3D + 1 / GROUND_STIFFNESS))
+#   m: 0.065 mm, how deep an s-bot standing on its two axle wheels rests in the 3d floor
+PREY_FOOT_STIFFNESS_3D = 1 / (REST_SINK_3D / (PREY_MASS * GRAVITY / PREY_FEET_3D) - 1 / GROUND_STIFFNESS)
+#   N/m [choice] 7.7e4: the feet's stiffness that rests the prey at the same depth
 CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
 CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
 STICTION_TOLERANCE_3D = 1.0e-5  # m/s [choice] 3d profile only (MultibodyPlantConfig;

@@ -102,6 +102,13 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
         )
     else:
         drive_joints = (joint("wheel_left_joint"), joint("wheel_right_joint"))
+        # A treel: each end wheel turns with its axle wheel at the same rim speed, as a
+        # track's wheels do (q_end = (r / r_end) q_axle; SAP enforces a coupler constraint
+        # like a weld, near-rigidly). Only the axle wheels have motors.
+        for side in ("left", "right"):
+            for end in ("front", "back"):
+                plant.AddCouplerConstraint(joint(f"wheel_{side}_{end}_joint"), joint(f"wheel_{side}_joint"),
+                                           params.WHEEL_RADIUS / params.END_WHEEL_RADIUS)
         # Per wheel: force K_v/2 (v_cmd - v) at the rim, so torque gain K_v/2 r^2 (N m s/rad).
         r = params.WHEEL_RADIUS
         drive_actuators = tuple(
@@ -172,14 +179,13 @@ def make_prey_anchor(world: World) -> SymbolicVectorSystem:
 
 
 def _add_ground(plant):
-    """3d profile only: the floor the wheels, casters and the prey's feet rest on. Returns its id."""
+    """3d profile only: the floor the wheels and the prey's feet rest on. Returns its id."""
     properties = ProximityProperties()
     AddContactMaterial(
         dissipation=params.CONTACT_DISSIPATION,
         point_stiffness=params.GROUND_STIFFNESS,
         # Drake combines two surfaces' mu as 2 mu_a mu_b / (mu_a + mu_b): the floor's 0.6
-        # gives the prey (0.6) exactly 0.6 and the wheels (WHEEL_FRICTION_3D) 0.75; the
-        # casters stay frictionless.
+        # gives the prey (0.6) exactly 0.6 and the wheels (WHEEL_FRICTION_3D) 0.75.
         friction=CoulombFriction(params.PREY_FRICTION, params.PREY_FRICTION),
         properties=properties,
     )
@@ -245,17 +251,17 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(parts)))
     if ground is not None:
         # The rings' spheres stand for vertical cylinders and dip below the floor; only
-        # wheels, casters and the prey's feet touch it (the prey's cylinder would touch it
+        # wheels and the prey's feet touch it (the prey's cylinder would touch it
         # at one point of its rim and rock: docs/CHOICES.md, "3d profile").
         inspector = scene_graph.model_inspector()
         rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
         if prey_body is not None:
             rings += [g for g in collision_geometries[PREY] if inspector.GetName(g).endswith("::body")]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
-        # The running gear (wheels on their links, casters on the chassis) touches the floor
-        # and nothing else: other bodies meet an s-bot at its ring, as in the planar model.
-        gear = [g for robot in robots for body in (robot.chassis, *(j.child_body() for j in robot.drive_joints))
-                for g in plant.GetCollisionGeometriesForBody(body)]
+        # The running gear (the treels' wheels) touches the floor and nothing else: other bodies meet an s-bot at its ring, as in the planar model.
+        gear = [g for robot in robots for b in plant.GetBodyIndices(robot.instance)
+                if plant.get_body(b).name().startswith("wheel")
+                for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
         others = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if g != ground and g not in gear]
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(gear)).ExcludeBetween(GeometrySet(gear), GeometrySet(others)))
     return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)

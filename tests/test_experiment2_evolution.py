@@ -292,6 +292,7 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     # A network from none of the runs (an archived run's, say) is listed on its own, not joined.
     copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
     copy["genotype"] = str(tmp_path / "archive" / "run5" / "network.json")
+    copy["provenance"]["file"] = str(tmp_path / "archive" / "run5" / "best_genotype.json")
     (tmp_path / "post" / "elsewhere").mkdir()
     (tmp_path / "post" / "elsewhere" / "results.json").write_text(json.dumps(copy))
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
@@ -300,6 +301,26 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert {run["seed"]: run for run in data["runs"]}[5]["post"]["generation"] == generation + 1
     text = (out / "report.md").read_text()
     assert "## Post-evaluations of networks from outside these runs" in text and "post/elsewhere` |" in text
+    # A post-evaluation without fast trials of a run's network (given as another
+    # post-evaluation's network.json: its provenance names the run) adds transfer rows,
+    # labelled with the 3d model, and leaves the run's verdict alone.
+    copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
+    copy.update(genotype=str(tmp_path / "post" / "run5" / "network.json"), model_3d_version=2,
+                profiles={"3d": copy["profiles"]["fast"]})
+    (tmp_path / "post" / "run5_3d").mkdir()
+    (tmp_path / "post" / "run5_3d" / "results.json").write_text(json.dumps(copy))
+    del copy["model_3d_version"]  # made before the field: the first 3d model
+    (tmp_path / "post" / "run5_3d_old").mkdir()
+    (tmp_path / "post" / "run5_3d_old" / "results.json").write_text(json.dumps(copy))
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    data = json.loads((out / "report.json").read_text())
+    transfers = data["transfer_post_evaluations"]
+    assert [(t["method"], t["seed"], t["model_3d_version"]) for t in transfers] == [("ga", 5, 2), ("ga", 5, 1)]
+    assert {run["seed"]: run for run in data["runs"]}[5]["post"]["generation"] == generation + 1
+    text = (out / "report.md").read_text()
+    assert "| 3d (model 2), `" in text and "| 3d (model 1), `" in text
+    shutil.rmtree(tmp_path / "post" / "run5_3d")
+    shutil.rmtree(tmp_path / "post" / "run5_3d_old")
     # A failure is decided only by a post-evaluation made once the run had finished its
     # generations: run 6 has finished, but a post-evaluation from after its first generation
     # leaves it "unsuccessful so far".

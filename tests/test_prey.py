@@ -100,15 +100,16 @@ def test_three_cannot_move_the_prey_in_3d():
     # The fast profile's welds stretch under load (docs/CHOICES.md): a train of four
     # settles only after ~6 s, so the fast case is the star (all grip the prey directly).
     ("fast", "star", (3.0, 6.0)),
-    # 3d: measured 4.76 (line) and 4.70 cm/s (star) against 4.875 (wheel slip, SAP's
-    # regularised friction); before the 3d fixes the star's chassis could not turn to +x.
+    # 3d: measured 4.78 (line) and 4.79 cm/s (star) against 4.875 (wheel slip, SAP's
+    # regularised friction); 4.76 and 4.70 with the casters of the 3d model until
+    # 2026-12-18; before the 3d fixes the star's chassis could not turn to +x.
     ("3d", "line", (3.0, 6.0)),
     ("3d", "star", (3.0, 6.0)),
 ])
 def test_four_slide_the_prey_at_the_hand_calculated_speed(profile, formation, window):
     robots = _line(4) if formation == "line" else _star(4)
     record = _run(robots, profile, window[1])
-    tolerance = 0.05 if profile == "3d" else 0.02
+    tolerance = 0.03 if profile == "3d" else 0.02
     assert _prey_speed(record, *window) == pytest.approx(V_MAX - F / (4 * K_V), rel=tolerance)
     assert np.abs(wrap(record.poses[-1, :, 2])).max() < math.radians(2)  # every chassis faces +x
 

@@ -1,13 +1,14 @@
 """The fidelity profiles agree: planar (SAP, dt 0.01 s), fast (dt 0.1 s) and 3d (wheels on
 a floor, dt 0.01 s) give the same drive kinematics and the same pull; the 3d s-bot stays
-upright.
+upright and pushes a wall with the drive's full force.
 """
 import math
 
 import numpy as np
 import pytest
-
 from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned, wrap
+
+from sbot_drake import params
 
 PROFILES = ("planar", "fast", "3d")
 TOLERANCE = {"planar": 0.01, "fast": 0.01, "3d": 0.05}  # relative
@@ -86,6 +87,29 @@ def test_3d_robot_stays_upright():
     assert len(tilts) == step(4.0) + 1
     assert max(tilts) < 3.0
     assert np.abs(heights).max() < 2e-3
+
+
+@pytest.mark.parametrize("yaw_deg", [90, 45])
+def test_3d_pushes_a_wall_with_the_drives_full_force(yaw_deg):
+    # Driving at full speed into a wall 0.3 m ahead: pressed at ring height, the chassis
+    # tilts onto its back end wheels, which drive too (a treel), so the push is the drive's
+    # limit, DRIVE_FORCE_LIMIT = 3.88 N, at any heading (the planar profiles: 3.89 N head-on
+    # along a world axis). With frictionless casters in their place (until 2026-12-18) the
+    # weight went onto the back caster and the wheels slipped at 2.71 N.
+    yaw = math.radians(yaw_deg)
+    cx, cy, px, py = 0.3 * math.cos(yaw), 0.3 * math.sin(yaw), -math.sin(yaw), math.cos(yaw)
+    _, record = run_script(f"""
+        profile: 3d
+        duration: 3
+        noise: false
+        walls: [{{x0: {cx - px}, y0: {cy - py}, x1: {cx + px}, y1: {cy + py}}}]
+        robots:
+          - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
+    """, record=("traction",))
+    traction = np.asarray(record.signals["traction"])[record.times >= 2.0, 0]
+    push = np.hypot(traction[:, 0], traction[:, 1])
+    assert push.mean() == pytest.approx(params.DRIVE_FORCE_LIMIT, rel=0.02)
+    assert np.ptp(push) < 0.05
 
 
 def test_3d_long_spin_keeps_a_steady_heading():

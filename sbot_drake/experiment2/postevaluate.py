@@ -250,6 +250,10 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
                "engine_version": ENGINE_VERSION, "profiles": {}}
     if selection is not None:
         results["selection"] = selection
+    if "3d" in profiles:
+        from sbot_drake import params
+
+        results["model_3d_version"] = params.MODEL_3D_VERSION
     for profile in profiles:
         log(f"(a) {trials} fresh trials in {profile}")
         outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers)

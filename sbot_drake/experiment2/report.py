@@ -12,7 +12,10 @@ simulated here:
   A post-evaluation of a network from none of the runs (a network file elsewhere, e.g. an
   archived run's re-evaluated with today's engine) is listed on its own, and so is one
   whose network the screening chose by another ranking than the verdicts'
-  (`--rank success`; selection.VERDICT_RANK).
+  (`--rank success`; selection.VERDICT_RANK). One of a run's network without `fast`
+  trials (`--profiles 3d`, e.g. measured again after a change of the 3d model) adds rows
+  to the transfer table and takes no part in the verdict. 3d rows name the version of the
+  3d model they ran (params.MODEL_3D_VERSION).
 
 A run counts as successful when its post-evaluation in `fast` on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
@@ -87,6 +90,9 @@ class Report:
     others: list[dict] = field(default_factory=list)
     # run folders with a run.json but no finished generation yet (stopped during generation 0)
     started: list[str] = field(default_factory=list)
+    # post-evaluations of these runs' networks without fast trials (transfer only, e.g. 3d
+    # measured again after a change of the 3d model): rows of the transfer table, no verdict
+    transfers: list[dict] = field(default_factory=list)
 
     def by_method(self, method: str) -> list[RunSummary]:
         return [run for run in self.runs if run.method == method]
@@ -128,11 +134,19 @@ def read_run(folder: Path) -> tuple[RunSummary, object]:
 
 
 def _post_run_folder(results: dict, results_path: Path) -> Path:
-    """The run folder a post-evaluation's "genotype" names (a run folder or a file in it)."""
-    genotype = Path(results.get("genotype", ""))
-    if not genotype.is_absolute() and not genotype.exists():
-        genotype = results_path.parent / genotype
-    return (genotype if genotype.is_dir() else genotype.parent).resolve()
+    """The run folder a post-evaluation's "genotype" names (a run folder or a file in it;
+    for a network file copied out of its run, such as another post-evaluation's
+    network.json, the run file its provenance names)."""
+    def located(name: str) -> Path:
+        path = Path(name)
+        return path if path.is_absolute() or path.exists() else results_path.parent / path
+
+    genotype = located(results.get("genotype", ""))
+    folder = genotype if genotype.is_dir() else genotype.parent
+    source = results.get("provenance", {}).get("file")
+    if not (folder / "run.json").exists() and source:
+        folder = located(source).parent
+    return folder.resolve()
 
 
 def _chosen_by(post: dict) -> str:
@@ -210,6 +224,9 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 report.others.append(_post_summary(results, results_path))  # a network from elsewhere
                 continue
             summary = _post_summary(results, results_path)
+            if "fast" not in summary["profiles"]:
+                report.transfers.append({**summary, "method": run.method, "seed": run.seed})
+                continue
             if summary["selected"] and summary["rank"] != VERDICT_RANK:
                 report.others.append(summary)  # an analysis (--rank success): verdicts rank by mean F
                 continue
@@ -244,6 +261,8 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "genotype": results.get("genotype"),  # what the command was given
         "candidate": provenance.get("candidate"),
         "engine_version": results.get("engine_version"),
+        # 3d rows made before the field existed used the first 3d model (params.MODEL_3D_VERSION)
+        "model_3d_version": results.get("model_3d_version", 1 if "3d" in results["profiles"] else None),
         "profiles": {name: _profile_summary(p, results_path.parent / f"trials_{name}.csv")
                      for name, p in results["profiles"].items()},
         "fig13_phases": results.get("fig13", {}).get("phases"),
@@ -392,7 +411,12 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                   "|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 2)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
-                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {name} | {_profile_cells(p)} |")
+                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {_profile_label(name, run.post)} | "
+                             f"{_profile_cells(p)} |")
+        for transfer in report.transfers:
+            for name, p in transfer["profiles"].items():
+                lines.append(f"| {transfer['method']} {transfer['seed']} | {transfer['generation']} | "
+                             f"{_profile_label(name, transfer)}, `{transfer['folder']}` | {_profile_cells(p)} |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
                   "| folder | network | engine version of the post-evaluation | profile | trials | mean F (standard error) "
@@ -403,7 +427,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
             chosen = f", {_chosen_by(other)}" if other.get("selected") else ""
             network = f"`{other['genotype']}`" + (f" ({other['candidate']}{chosen})" if other.get("candidate") else "")
             for name, p in other["profiles"].items():
-                lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | {name} | "
+                lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | "
+                             f"{_profile_label(name, other)} | "
                              f"{_profile_cells(p)} |")
         lines += [""] + [f"- `{other['folder']}`, disassembly: {_disassembly_cell(other)}." for other in report.others]
     if comparison:
@@ -415,6 +440,11 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
 
 
 SWARMBOT_HEADER = "swarm-bot of three: speed, moving, treel axis off x (median)"
+
+
+def _profile_label(name: str, post: dict) -> str:
+    """A profile's name; for 3d with the version of the 3d model it ran (params.MODEL_3D_VERSION)."""
+    return f"3d (model {post.get('model_3d_version') or 1})" if name == "3d" else name
 
 
 def _profile_cells(p: dict) -> str:
@@ -469,7 +499,8 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     comparison = _methods_at_equal_generations(report, histories)
     data = {"paper": {**PAPER, "phases": list(PHASES)}, "success_rate": SUCCESS_RATE,
             "min_success_trials": MIN_SUCCESS_TRIALS, "runs": [asdict(run) for run in report.runs],
-            "ga_vs_cmaes": comparison, "other_post_evaluations": report.others, "started_runs": report.started}
+            "ga_vs_cmaes": comparison, "other_post_evaluations": report.others, "transfer_post_evaluations": report.transfers,
+            "started_runs": report.started}
     atomic_write_text(out / "report.json", json.dumps(data, indent=1) + "\n")
     atomic_write_text(out / "report.md", render_markdown(report, comparison))
     plot_runs(report, histories, out / "fig12_runs.png")
