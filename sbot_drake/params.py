@@ -132,7 +132,8 @@ PREY_FOOT_CIRCLE_3D = PREY_RADIUS * 2 / 3  # m [choice] the feet's circle: their
 #   torque when the prey turns is mu m g 2R/3, the planar model's uniform disc
 #   (PREY_YAW_FRICTION_TORQUE); the octagon holds the prey upright against a push at ring
 #   height up to 22.7 N x 0.062 m / 0.045 m = 31 N
-PREY_FOOT_RADIUS_3D = 0.005  # m [choice]
+PREY_FOOT_RADIUS_3D = 0.005  # m [choice]; their stiffness, PREY_FOOT_STIFFNESS_3D, is below
+
 # --- contact ------------------------------------------------------------------------------
 CONTACT_STIFFNESS = 2.0e4  # N/m [choice] point-contact stiffness: ~1 mm for a 20 N push
 GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: an s-bot's
@@ -140,7 +141,11 @@ GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: a
 REST_SINK_3D = SBOT_MASS * GRAVITY / 2 / (1 / (1 / WHEEL_STIFFNESS_3D + 1 / GROUND_STIFFNESS))
 #   m: 0.065 mm, how deep an s-bot standing on its two axle wheels rests in the 3d floor
 PREY_FOOT_STIFFNESS_3D = 1 / (REST_SINK_3D / (PREY_MASS * GRAVITY / PREY_FEET_3D) - 1 / GROUND_STIFFNESS)
-#   N/m [choice] 7.7e4: the feet's stiffness that rests the prey at the same depth
+#   N/m [choice] 7.7e4: each of the prey's feet carries 2.83 N; this stiffness rests it at the
+#   s-bots' depth, so a weld made between them carries none of the prey's weight. At the
+#   wheels' 1e5 (right while casters took 9% of an s-bot's weight) a star of four hung on the
+#   prey and moved it at 4.53 cm/s, not 4.79; at CONTACT_STIFFNESS the prey sank 0.1 mm
+#   deeper, the welds held 1.4 N of its weight up and four moved it at 5.3 cm/s (hand 4.9)
 CONTACT_DISSIPATION = 0.1  # s [choice] Hunt-Crossley dissipation, well damped
 CONTACT_FRICTION = 0.3  # [choice] body-to-body and body-to-wall friction
 STICTION_TOLERANCE_3D = 1.0e-5  # m/s [choice] 3d profile only (MultibodyPlantConfig;

@@ -292,7 +292,6 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     # A network from none of the runs (an archived run's, say) is listed on its own, not joined.
     copy = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
     copy["genotype"] = str(tmp_path / "archive" / "run5" / "network.json")
-    copy["provenance"]["file"] = str(tmp_path / "archive" / "run5" / "best_genotype.json")
     (tmp_path / "post" / "elsewhere").mkdir()
     (tmp_path / "post" / "elsewhere" / "results.json").write_text(json.dumps(copy))
     assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
@@ -319,6 +318,18 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     assert {run["seed"]: run for run in data["runs"]}[5]["post"]["generation"] == generation + 1
     text = (out / "report.md").read_text()
     assert "| 3d (model 2), `" in text and "| 3d (model 1), `" in text
+    # The chain is not followed through a post-evaluation of another engine version: an
+    # archived one names the run's folder as it was then, now another run's.
+    archived = json.loads((tmp_path / "post" / "run5" / "results.json").read_text())
+    archived["engine_version"] = copy["engine_version"] - 1
+    (tmp_path / "archived_post").mkdir()
+    (tmp_path / "archived_post" / "results.json").write_text(json.dumps(archived))
+    copy["genotype"] = str(tmp_path / "archived_post" / "network.json")
+    (tmp_path / "post" / "run5_3d_old" / "results.json").write_text(json.dumps(copy))
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    data = json.loads((out / "report.json").read_text())
+    assert [t["model_3d_version"] for t in data["transfer_post_evaluations"]] == [2]
+    assert str(tmp_path / "post" / "run5_3d_old") in [o["folder"] for o in data["other_post_evaluations"]]
     shutil.rmtree(tmp_path / "post" / "run5_3d")
     shutil.rmtree(tmp_path / "post" / "run5_3d_old")
     # A failure is decided only by a post-evaluation made once the run had finished its

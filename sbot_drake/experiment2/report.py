@@ -133,19 +133,23 @@ def read_run(folder: Path) -> tuple[RunSummary, object]:
     return summary, history
 
 
-def _post_run_folder(results: dict, results_path: Path) -> Path:
-    """The run folder a post-evaluation's "genotype" names (a run folder or a file in it;
-    for a network file copied out of its run, such as another post-evaluation's
-    network.json, the run file its provenance names)."""
-    def located(name: str) -> Path:
-        path = Path(name)
-        return path if path.is_absolute() or path.exists() else results_path.parent / path
-
-    genotype = located(results.get("genotype", ""))
+def _post_run_folder(results: dict, results_path: Path, depth: int = 0) -> Path:
+    """The run folder a post-evaluation's "genotype" names: a run folder or a file in it,
+    or another post-evaluation's network.json made with the same engine version (then the
+    run that one names; an archived post-evaluation of another version names the run's
+    folder as it was then, so it is not followed)."""
+    genotype = Path(results.get("genotype", ""))
+    if not genotype.is_absolute() and not genotype.exists():
+        genotype = results_path.parent / genotype
     folder = genotype if genotype.is_dir() else genotype.parent
-    source = results.get("provenance", {}).get("file")
-    if not (folder / "run.json").exists() and source:
-        folder = located(source).parent
+    earlier = folder / "results.json"
+    if not (folder / "run.json").exists() and earlier.exists() and earlier != results_path and depth < 5:
+        try:
+            before = _read_json(earlier)
+        except ReportError:
+            before = {}  # an unreadable earlier post-evaluation: the network counts as from elsewhere
+        if before and before.get("engine_version") == results.get("engine_version"):
+            return _post_run_folder(before, earlier, depth + 1)
     return folder.resolve()
 
 
