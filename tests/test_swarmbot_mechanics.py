@@ -1,7 +1,8 @@
-"""A swarm-bot's mechanics across profiles (sbot_drake/experiment2/swarmbot_mechanics.py,
-docs/EXPERIMENT2_NOTES.md, section 3: the 3d transfer gap). Straight pulls agree between `fast` and `3d`; members pulling
-across the swarm-bot's motion are resisted far more by 3d's wheels (Coulomb friction
-sideways) than by the planar servos (the drive's slope sideways). The second test pins that
+"""A swarm-bot's mechanics across profiles (sbot_drake/experiment2/swarmbot_mechanics.py;
+docs/EXPERIMENT2_NOTES.md, sections 3 and 7: the 3d transfer gap). Straight pulls agree
+between `fast` and `3d`; members pulling across the swarm-bot's motion are resisted far
+more by 3d's wheels (Coulomb friction sideways) than by the planar servos (the drive's
+slope sideways). The second test pins that
 known gap: if it fails, the gap has changed and that note must be measured again."""
 from __future__ import annotations
 
