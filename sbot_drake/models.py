@@ -171,6 +171,22 @@ def _chassis_visuals() -> str:
     )
 
 
+def _wheel(link: str, collision: str, x: float, side: int, radius: float, mass: float, clearance: float) -> str:
+    """One wheel of the 3d s-bot's treels: its link (x m ahead of the axle, on the left
+    (side 1) or right (-1) treel's contact line, its lowest point `clearance` m above the
+    axle wheels'), an ellipsoid of the wheel's radius and half its width, and its revolute
+    joint about the chassis' y axis."""
+    return (
+        f'<link name="{link}">{_pose(x=x, y=side * params.AXLE_TRACK / 2, z=radius + clearance)}'
+        + _cylinder_inertial(mass, radius, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
+        + _visual("wheel", _cylinder(radius, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
+        + _collision(collision, _ellipsoid(radius, params.WHEEL_WIDTH / 2, radius), _pose(), params.WHEEL_FRICTION_3D,
+                     params.WHEEL_STIFFNESS_3D)
+        + "</link>"
+        + _joint(f"{link}_joint", "revolute", "chassis", link, (0, 1, 0))
+    )
+
+
 def sbot_sdf(profile: str) -> str:
     """The s-bot for a fidelity profile: 'planar' (also used by 'fast') or '3d'."""
     if profile == "planar":
@@ -178,34 +194,20 @@ def sbot_sdf(profile: str) -> str:
         base = _planar_base("chassis")
     elif profile == "3d":
         chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS - 4 * params.END_WHEEL_MASS
-        wr = params.WHEEL_RADIUS
-        base = "".join(
-            f'<link name="wheel_{side}">{_pose(y=sign * params.AXLE_TRACK / 2, z=wr)}'
-            + _cylinder_inertial(params.WHEEL_MASS, wr, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
-            + _visual("wheel", _cylinder(wr, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
-            # An ellipsoid, round (radius r) in the wheel's plane and as thin as the wheel
-            # across it, touches the floor at one point under the axle like a sphere (a
-            # cylinder would rock between its rim edges and make the traction sensor
-            # chatter) and stays inside the body's 0.058 m radius (a sphere of radius r
-            # reached 0.073 m). world.py lets it touch only the floor.
-            + _collision("wheel", _ellipsoid(wr, params.WHEEL_WIDTH / 2, wr), _pose(), params.WHEEL_FRICTION_3D,
-                         params.WHEEL_STIFFNESS_3D)
-            + "</link>"
-            + _joint(f"wheel_{side}_joint", "revolute", "chassis", f"wheel_{side}", (0, 1, 0))
-            for side, sign in (("left", 1), ("right", -1))
-        )
+        # The axle wheels: an ellipsoid, round (radius r) in the wheel's plane and as thin as
+        # the wheel across it, touches the floor at one point under the axle like a sphere (a
+        # cylinder would rock between its rim edges and make the traction sensor chatter) and
+        # stays inside the body's 0.058 m radius (a sphere of radius r reached 0.073 m).
         # Each treel's two end wheels, geared to its axle wheel (world.py), sit
         # END_WHEEL_CLEARANCE above the floor while the chassis stands level and catch it,
-        # still driving, when it tilts (pressed into a wall, pulled, accelerating).
-        er = params.END_WHEEL_RADIUS
-        base += "".join(
-            f'<link name="wheel_{side}_{end}">{_pose(x=x, y=sign * params.AXLE_TRACK / 2, z=er + params.END_WHEEL_CLEARANCE)}'
-            + _cylinder_inertial(params.END_WHEEL_MASS, er, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
-            + _visual("wheel", _cylinder(er, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
-            + _collision("end_wheel", _ellipsoid(er, params.WHEEL_WIDTH / 2, er), _pose(), params.WHEEL_FRICTION_3D,
-                         params.WHEEL_STIFFNESS_3D)
-            + "</link>"
-            + _joint(f"wheel_{side}_{end}_joint", "revolute", "chassis", f"wheel_{side}_{end}", (0, 1, 0))
+        # still driving, when it tilts (pressed into a wall, pulled, accelerating). world.py
+        # lets every wheel touch only the floor.
+        base = "".join(
+            _wheel(f"wheel_{side}", "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS, 0.0)
+            for side, sign in (("left", 1), ("right", -1))
+        ) + "".join(
+            _wheel(f"wheel_{side}_{end}", "end_wheel", x, sign, params.END_WHEEL_RADIUS, params.END_WHEEL_MASS,
+                   params.END_WHEEL_CLEARANCE)
             for side, sign in (("left", 1), ("right", -1))
             for end, x in (("front", params.END_WHEEL_OFFSET), ("back", -params.END_WHEEL_OFFSET))
         )
