@@ -258,7 +258,8 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         if prey_body is not None:
             rings += [g for g in collision_geometries[PREY] if inspector.GetName(g).endswith("::body")]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
-        # The running gear (the treels' wheels) touches the floor and nothing else: other bodies meet an s-bot at its ring, as in the planar model.
+        # The running gear (the treels' wheels) touches the floor and nothing else: other
+        # bodies meet an s-bot at its ring, as in the planar model.
         gear = [g for robot in robots for b in plant.GetBodyIndices(robot.instance)
                 if plant.get_body(b).name().startswith("wheel")
                 for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]

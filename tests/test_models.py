@@ -37,8 +37,9 @@ def _load(name: str) -> MultibodyPlant:
 
 
 # File -> total mass (kg): the s-bot's 0.66 kg [specs] (chassis 0.40 + turret 0.26; in 3d
-# the chassis gives 2 x 0.02 kg to its axle wheels and 4 x 0.005 kg to its end wheels) plus TINY_MASS bookkeeping links (planar
-# base_x, base_y; turret_base and the three-link jaw chain), the prey's 2.31 kg [paper].
+# the chassis gives 2 x 0.02 kg to its axle wheels and 4 x 0.005 kg to its end wheels) plus
+# TINY_MASS bookkeeping links (planar base_x, base_y; turret_base and the three-link jaw
+# chain), the prey's 2.31 kg [paper].
 MASSES = {
     "sbot_planar.sdf": params.SBOT_MASS + 6 * TINY_MASS,
     "sbot_3d.sdf": params.SBOT_MASS + 4 * TINY_MASS,
@@ -55,7 +56,11 @@ def test_every_model_loads_into_a_plant(name):
         assert plant.CalcTotalMass(plant.CreateDefaultContext()) == pytest.approx(MASSES[name], rel=1e-6)
 
 
-@pytest.mark.parametrize("profile, drive_joints", [("planar", ["x", "y", "yaw"]), ("3d", ["wheel_left_joint", "wheel_right_joint"] + [f"wheel_{side}_{end}_joint" for side in ("left", "right") for end in ("front", "back")])])
+TREEL_JOINTS = ["wheel_left_joint", "wheel_right_joint"] + [
+    f"wheel_{side}_{end}_joint" for side in ("left", "right") for end in ("front", "back")]  # axle and end wheels
+
+
+@pytest.mark.parametrize("profile, drive_joints", [("planar", ["x", "y", "yaw"]), ("3d", TREEL_JOINTS)])
 def test_sbot_joints(profile, drive_joints):
     plant = _load(f"sbot_{profile}.sdf")
     names = {plant.get_joint(j).name() for j in plant.GetJointIndices(plant.GetModelInstanceByName("sbot"))}

@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 import pytest
-from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned, wrap
 
+from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned, wrap
 from sbot_drake import params
 
 PROFILES = ("planar", "fast", "3d")

@@ -12,9 +12,9 @@ simulated here:
   A post-evaluation of a network from none of the runs (a network file elsewhere, e.g. an
   archived run's re-evaluated with today's engine) is listed on its own, and so is one
   whose network the screening chose by another ranking than the verdicts'
-  (`--rank success`; selection.VERDICT_RANK). One of a run's network without `fast`
-  trials (`--profiles 3d`, e.g. measured again after a change of the 3d model) adds rows
-  to the transfer table and takes no part in the verdict. 3d rows name the version of the
+  (`--rank success`; selection.VERDICT_RANK). A post-evaluation of a run's network without
+  `fast` trials (`--profiles 3d`, e.g. measured again after a change of the 3d model) adds
+  rows to the transfer table and takes no part in the verdict. 3d rows name the version of the
   3d model they ran (params.MODEL_3D_VERSION).
 
 A run counts as successful when its post-evaluation in `fast` on at least
