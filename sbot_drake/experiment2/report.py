@@ -447,8 +447,9 @@ SWARMBOT_HEADER = "swarm-bot of three: speed, moving, treel axis off x (median)"
 
 
 def _profile_label(name: str, post: dict) -> str:
-    """A profile's name; for 3d with the version of the 3d model it ran (params.MODEL_3D_VERSION)."""
-    return f"3d (model {post.get('model_3d_version') or 1})" if name == "3d" else name
+    """A profile's name; for 3d with the version of the 3d model it ran (params.MODEL_3D_VERSION;
+    `post` a _post_summary, which supplies the version of older results)."""
+    return f"3d (model {post['model_3d_version']})" if name == "3d" else name
 
 
 def _profile_cells(p: dict) -> str:
