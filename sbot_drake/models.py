@@ -35,6 +35,29 @@ from sbot_drake.arenas import ARENAS, Arena
 # checkout of the repository, the committed files; never inside an installed package).
 SDF_DIR = Path("models") / "sdf"
 
+# The s-bot's treels: one per side (+1 left, -1 right, along the chassis' y axis). In 3d each
+# is an axle wheel and two end wheels (+1 front, -1 back, END_WHEEL_OFFSET along x). The
+# wheels' names live here only; world.py gears them and lets them touch the floor by name.
+TREEL_SIDES = (("left", 1), ("right", -1))
+TREEL_ENDS = (("front", 1), ("back", -1))
+
+
+def axle_wheel_link(side: str) -> str:
+    """The link of a treel's driven wheel, under the axle ('left' or 'right')."""
+    return f"wheel_{side}"
+
+
+def end_wheel_link(side: str, end: str) -> str:
+    """The link of one of a treel's end wheels ('front' or 'back'), geared to its axle wheel."""
+    return f"wheel_{side}_{end}"
+
+
+def treel_wheel_links() -> tuple[str, ...]:
+    """Every wheel link of the 3d s-bot: the two axle wheels, then the four end wheels."""
+    return tuple(axle_wheel_link(side) for side, _ in TREEL_SIDES) + tuple(
+        end_wheel_link(side, end) for side, _ in TREEL_SIDES for end, _ in TREEL_ENDS)
+
+
 TINY_MASS = 1e-3  # kg: bookkeeping links of the planar base and the jaw
 TINY_INERTIA = 1e-7  # kg m^2
 
@@ -167,7 +190,7 @@ def _chassis_visuals() -> str:
     track = params.AXLE_TRACK
     return _visual("chassis", _cylinder(0.7 * params.SBOT_RADIUS, h), _pose(z=h / 2), DARK) + "".join(
         _visual(f"treel_{side}", _box(0.09, 0.02, h), _pose(y=sign * track / 2, z=h / 2), DARK)
-        for side, sign in (("left", 1), ("right", -1))
+        for side, sign in TREEL_SIDES
     )
 
 
@@ -203,13 +226,13 @@ def sbot_sdf(profile: str) -> str:
         # still driving, when it tilts (pressed into a wall, pulled, accelerating). world.py
         # lets every wheel touch only the floor.
         base = "".join(
-            _wheel(f"wheel_{side}", "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS, 0.0)
-            for side, sign in (("left", 1), ("right", -1))
+            _wheel(axle_wheel_link(side), "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS, 0.0)
+            for side, sign in TREEL_SIDES
         ) + "".join(
-            _wheel(f"wheel_{side}_{end}", "end_wheel", x, sign, params.END_WHEEL_RADIUS, params.END_WHEEL_MASS,
-                   params.END_WHEEL_CLEARANCE)
-            for side, sign in (("left", 1), ("right", -1))
-            for end, x in (("front", params.END_WHEEL_OFFSET), ("back", -params.END_WHEEL_OFFSET))
+            _wheel(end_wheel_link(side, end), "end_wheel", ahead * params.END_WHEEL_OFFSET, sign,
+                   params.END_WHEEL_RADIUS, params.END_WHEEL_MASS, params.END_WHEEL_CLEARANCE)
+            for side, sign in TREEL_SIDES
+            for end, ahead in TREEL_ENDS
         )
     else:
         raise ValueError(f"unknown model profile {profile!r}")

@@ -28,7 +28,8 @@ from pydrake.systems.primitives import SymbolicVectorSystem
 
 from sbot_drake import params
 from sbot_drake.arenas import Arena
-from sbot_drake.models import arena_sdf, prey_sdf, sbot_sdf
+from sbot_drake.models import (TREEL_ENDS, TREEL_SIDES, arena_sdf, axle_wheel_link, end_wheel_link, prey_sdf, sbot_sdf,
+                               treel_wheel_links)
 from sbot_drake.scenario import Scenario
 from sbot_drake.signals import PREY  # noqa: F401 - the prey's key among weld targets, re-exported
 
@@ -48,6 +49,7 @@ class RobotHandles:
     drive_joints: tuple  # planar: (x, y, yaw); 3d: (wheel_left, wheel_right)
     turret_actuator: object  # JointActuator
     drive_actuators: tuple
+    floor_bodies: tuple  # the bodies that touch the floor: 3d: the treels' wheels; planar: ()
     # Position of each joint's coordinate in this instance's state vector [q; v]:
     q_index: dict = field(default_factory=dict)
 
@@ -91,6 +93,7 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
     turret_joint = joint("turret_joint")
     turret_actuator = _add_actuator(plant, turret_joint, params.TURRET_TORQUE_LIMIT, params.TURRET_KP, params.TURRET_KD)
     if profile == "planar":
+        floor_bodies = ()  # the planar s-bot has no floor: its base joints carry it
         drive_joints = (joint("x"), joint("y"), joint("yaw"))
         drive_actuators = tuple(
             _add_actuator(plant, j, effort, 0.0, gain)
@@ -101,13 +104,15 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
             )
         )
     else:
-        drive_joints = (joint("wheel_left_joint"), joint("wheel_right_joint"))
+        floor_bodies = tuple(plant.GetBodyByName(link, instance) for link in treel_wheel_links())
+        drive_joints = tuple(joint(f"{axle_wheel_link(side)}_joint") for side, _ in TREEL_SIDES)
         # A treel: each end wheel turns with its axle wheel at the same rim speed, as a
         # track's wheels do (q_end = (r / r_end) q_axle; SAP enforces a coupler constraint
         # like a weld, near-rigidly). Only the axle wheels have motors.
-        for side in ("left", "right"):
-            for end in ("front", "back"):
-                plant.AddCouplerConstraint(joint(f"wheel_{side}_{end}_joint"), joint(f"wheel_{side}_joint"),
+        for side, _ in TREEL_SIDES:
+            for end, _ in TREEL_ENDS:
+                plant.AddCouplerConstraint(joint(f"{end_wheel_link(side, end)}_joint"),
+                                           joint(f"{axle_wheel_link(side)}_joint"),
                                            params.WHEEL_RADIUS / params.END_WHEEL_RADIUS)
         # Per wheel: force K_v/2 (v_cmd - v) at the rim, so torque gain K_v/2 r^2 (N m s/rad).
         r = params.WHEEL_RADIUS
@@ -127,6 +132,7 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
         drive_joints=drive_joints,
         turret_actuator=turret_actuator,
         drive_actuators=drive_actuators,
+        floor_bodies=floor_bodies,
     )
 
 
@@ -260,9 +266,7 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
         # The running gear (the treels' wheels) touches the floor and nothing else: other
         # bodies meet an s-bot at its ring, as in the planar model.
-        gear = [g for robot in robots for b in plant.GetBodyIndices(robot.instance)
-                if plant.get_body(b).name().startswith("wheel")
-                for g in plant.GetCollisionGeometriesForBody(plant.get_body(b))]
+        gear = [g for robot in robots for body in robot.floor_bodies for g in plant.GetCollisionGeometriesForBody(body)]
         others = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if g != ground and g not in gear]
         manager.Apply(CollisionFilterDeclaration().ExcludeWithin(GeometrySet(gear)).ExcludeBetween(GeometrySet(gear), GeometrySet(others)))
     return World(scenario, arena, plant, scene_graph, robots, prey_instance, prey_body, prey_joints, welds, collision_geometries)

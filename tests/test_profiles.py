@@ -6,9 +6,11 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.geometry import Role
 
-from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, step, turned, wrap
+from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, scenario, step, turned, wrap
 from sbot_drake import params
+from sbot_drake.trial import TrialRunner
 
 PROFILES = ("planar", "fast", "3d")
 TOLERANCE = {"planar": 0.01, "fast": 0.01, "3d": 0.05}  # relative
@@ -87,6 +89,32 @@ def test_3d_robot_stays_upright():
     assert len(tilts) == step(4.0) + 1
     assert max(tilts) < 3.0
     assert np.abs(heights).max() < 2e-3
+
+
+def test_3d_only_the_treels_wheels_touch_the_floor_and_nothing_else():
+    # Read from SceneGraph's collision filters: the floor meets each s-bot's six wheels and
+    # no other part of it; the wheels meet nothing but the floor (other bodies meet an
+    # s-bot at its ring, as in the planar model).
+    runner = TrialRunner(scenario("""
+        profile: 3d
+        duration: 1
+        robots: [{x: 0, y: 0}, {x: 0.5, y: 0}]
+    """))
+    plant, world = runner.plant, runner.world
+    inspector = world.scene_graph.model_inspector()
+    (floor,) = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if inspector.GetName(g) == "ground"]
+    geometries = lambda bodies: [g for b in bodies for g in plant.GetCollisionGeometriesForBody(b)]  # noqa: E731
+    for robot in world.robots:
+        assert sorted(body.name() for body in robot.floor_bodies) == sorted(
+            ["wheel_left", "wheel_right", "wheel_left_front", "wheel_left_back", "wheel_right_front", "wheel_right_back"])
+        wheels = geometries(robot.floor_bodies)
+        rest = geometries(plant.get_body(b) for b in plant.GetBodyIndices(robot.instance)
+                          if plant.get_body(b) not in robot.floor_bodies)
+        assert len(wheels) == 6 and rest
+        assert not any(inspector.CollisionFiltered(floor, g) for g in wheels)
+        assert all(inspector.CollisionFiltered(floor, g) for g in rest)
+        others = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if g != floor and g not in wheels]
+        assert all(inspector.CollisionFiltered(w, g) for w in wheels for g in others)
 
 
 @pytest.mark.parametrize("yaw_deg", [90, 45])
