@@ -115,6 +115,10 @@ def test_postevaluate_command(tmp_path, capsys):
     (tmp_path / "bad.json").write_text("{")
     assert main(["postevaluate-ctrnn", str(tmp_path / "bad.json"), "--out", str(tmp_path / "y")]) == 2
     assert "bad.json" in capsys.readouterr().err
+    (tmp_path / "keys.json").write_text('{"bits": "0101"}')  # valid JSON, not a genotype file
+    assert main(["postevaluate-ctrnn", str(tmp_path / "keys.json"), "--out", str(tmp_path / "w")]) == 2
+    assert "missing keys" in capsys.readouterr().err
+    assert not (tmp_path / "y").exists() and not (tmp_path / "w").exists()  # a bad input leaves no folder behind
     assert main(["postevaluate-ctrnn", str(genotype), "--out", str(tmp_path / "z"), "--profiles", "2d"]) == 2
 
 

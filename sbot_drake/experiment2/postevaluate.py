@@ -226,7 +226,6 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     in selection.csv), ranked by `rank` (selection.RANKINGS); the fresh trials are drawn
     independently of those."""
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     selection = None
     if select:
@@ -235,6 +234,7 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         backend = "process" if workers > 1 else "serial"
         pick, rows = screen(genotype, trials=select, seed=seed, backend=backend, workers=max(1, workers), log=log,
                            rank=rank)
+        out.mkdir(parents=True, exist_ok=True)  # only once the network is read: a bad input leaves no folder
         write_selection(rows, out / "selection.csv")
         for row in rows:
             log(f"  {row['candidate']}: run score {_fmt(row['run_score'])}, screening F {row['screen_mean']:.4f} "
@@ -243,6 +243,7 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         selection = {"trials": select, "candidates": len(rows), "chosen": pick.label, "rank": rank}
     else:
         parameters, provenance = load_network(genotype)
+        out.mkdir(parents=True, exist_ok=True)
     seeds = fresh_seeds(seed, trials)
     from sbot_drake.experiment2.engine import ENGINE_VERSION
 
