@@ -47,6 +47,14 @@ PENETRATION_CHECK_CYCLES = 10
 #      unwound every turn the turret had made while free (15 of the 100 fresh trials of
 #      GA run 1's generation-184 network differ; Fig. 15's releases diverged).
 ENGINE_VERSION = 2
+# Known changes that would alter results, left for the next version (each restarts every
+# run, so they wait to be made together):
+#   - when two s-bots close on each other at the same instant, the lower-indexed one keeps
+#     its connection (experiment2/fleet.py's "no mutual grip", as in actuators/gripper.
+#     refuse_mutual_grips): a bias by index, where a fair rule would draw from the seed;
+#   - the planar drive resists a sideways slip no more than a forward one, where treels hold
+#     by Coulomb friction: the transfer gap to `3d` (docs/CHOICES.md, "How the planar model
+#     drives"; docs/EXPERIMENT2_NOTES.md, section 7); no fix within SAP's actuators known.
 
 
 @dataclass(frozen=True)
