@@ -100,7 +100,12 @@ def build(variant: int):
 
 
 def cost_us_per_robot_step(variant: int, cycles: int) -> float:
-    diagram, context = build(variant)
+    return plant_cost_us_per_robot_step(*build(variant), cycles)
+
+
+def plant_cost_us_per_robot_step(diagram, context, cycles: int) -> float:
+    """CPU microseconds per robot and control step of `diagram` (SCENES corridor scenes of
+    corridor.ROBOTS s-bots) over `cycles` control steps, after a warm-up of 0.55 s."""
     simulator = Simulator(diagram, context)
     simulator.Initialize()
     simulator.AdvanceTo(0.55)  # warm up

@@ -6,9 +6,12 @@ that the committed files equal what this module writes, so the numbers have one 
 Frames (all models): the body frame's origin is on the ground under the body's vertical axis,
 z up, x forward (the gripper's direction on the turret).
 
-The s-bot (two variants of one description):
+The s-bot (three variants of one description):
 - `sbot_planar.sdf`: world -x-> base_x -y-> base_y -yaw-> chassis (prismatic, prismatic,
   revolute joints, each later given a velocity servo: the planar treels drive).
+- `sbot_wheels.sdf`: the same planar base, unactuated, on the 3d s-bot's two axle wheels,
+  which reach a fixed depth into the floor: a planar s-bot that drives and holds sideways
+  through the wheels' friction.
 - `sbot_3d.sdf`: chassis is a free body on two treels, each a driven wheel under the axle
   and two small end wheels (geared to it by coupler constraints that world.py adds), all
   thin ellipsoids that touch the ground with friction; standing level the s-bot rests on
@@ -195,9 +198,9 @@ def _chassis_visuals() -> str:
 
 
 def _wheel(link: str, collision: str, x: float, side: int, radius: float, mass: float, clearance: float) -> str:
-    """One wheel of the 3d s-bot's treels: its link (x m ahead of the axle, on the left
-    (side 1) or right (-1) treel's contact line, its lowest point `clearance` m above the
-    axle wheels'), an ellipsoid of the wheel's radius and half its width, and its revolute
+    """One wheel of the 3d (or wheels) s-bot's treels: its link (x m ahead of the axle, on the
+    left (side 1) or right (-1) treel's contact line, its lowest point `clearance` m above the
+    chassis frame's origin, on the floor; below it if negative), an ellipsoid of the wheel's radius and half its width, and its revolute
     joint about the chassis' y axis."""
     return (
         f'<link name="{link}">{_pose(x=x, y=side * params.AXLE_TRACK / 2, z=radius + clearance)}'
@@ -211,10 +214,22 @@ def _wheel(link: str, collision: str, x: float, side: int, radius: float, mass: 
 
 
 def sbot_sdf(profile: str) -> str:
-    """The s-bot for a fidelity profile: 'planar' (also used by 'fast') or '3d'."""
+    """The s-bot of a base model: 'planar' (the `planar` and `fast` profiles), 'wheels'
+    (`fast-wheels`) or '3d' (scenario.PROFILES)."""
     if profile == "planar":
         chassis_mass = params.CHASSIS_MASS
         base = _planar_base("chassis")
+    elif profile == "wheels":
+        # The planar base on the 3d s-bot's two axle wheels, PLANAR_WHEEL_SINK deep in the
+        # floor. With no z joint the sink, and so each wheel's load, stays fixed, and the
+        # floor's Coulomb friction both drives the s-bot and holds it sideways, as in 3d;
+        # world.py drives the wheels and lets them touch only the floor.
+        chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS
+        base = _planar_base("chassis") + "".join(
+            _wheel(axle_wheel_link(side), "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS,
+                   -params.PLANAR_WHEEL_SINK)
+            for side, sign in TREEL_SIDES
+        )
     elif profile == "3d":
         chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS - 4 * params.END_WHEEL_MASS
         # The axle wheels: an ellipsoid, round (radius r) in the wheel's plane and as thin as
@@ -329,7 +344,7 @@ def _document(model: str) -> str:
 
 def all_model_files() -> dict[str, str]:
     """File name -> SDF text of every committed model."""
-    files = {f"sbot_{p}.sdf": sbot_sdf(p) for p in ("planar", "3d")}
+    files = {f"sbot_{p}.sdf": sbot_sdf(p) for p in ("planar", "wheels", "3d")}
     files.update({f"prey_{p}.sdf": prey_sdf(p) for p in ("planar", "3d")})
     files.update({f"{name}_arena.sdf": arena_sdf(make()) for name, make in ARENAS.items()})
     return files

@@ -140,6 +140,10 @@ GROUND_STIFFNESS = 1.0e5  # N/m [choice] 3d floor, stiffer than body contacts: a
 #   6.5 N weight on its axle wheels sinks it by 0.065 mm (REST_SINK_3D)
 REST_SINK_3D = SBOT_MASS * GRAVITY / 2 / (1 / (1 / WHEEL_STIFFNESS_3D + 1 / GROUND_STIFFNESS))
 #   m: 0.065 mm, how deep an s-bot standing on its two axle wheels rests in the 3d floor
+PLANAR_WHEEL_SINK = REST_SINK_3D  # m [choice] `fast-wheels` profile: how deep its two axle
+#   wheels reach into the floor. Its chassis has no z joint, so the sink stays fixed and with
+#   it each wheel's load: the 3d s-bot's at rest, W/2 (docs/CHOICES.md, "How the planar model
+#   drives")
 PREY_FOOT_STIFFNESS_3D = 1 / (REST_SINK_3D / (PREY_MASS * GRAVITY / PREY_FEET_3D) - 1 / GROUND_STIFFNESS)
 #   N/m [choice] 7.7e4: each of the prey's feet carries 2.83 N; this stiffness rests it at the
 #   s-bots' depth, so a weld made between them carries none of the prey's weight. At the

@@ -68,7 +68,7 @@ SENSOR_FACTORIES = {
     "sound": lambda i, robot, world: SoundSensors(i),
     "temperature": lambda i, robot, world: TemperatureSensor(i),
     "traction": lambda i, robot, world: TractionSensor(robot, world.plant.get_state_output_port(robot.instance).size()),
-    "torques": lambda i, robot, world: TorqueSensor(i, world.planar, world.plant.num_actuators(robot.instance)),
+    "torques": lambda i, robot, world: TorqueSensor(i, world.servo_drive, world.plant.num_actuators(robot.instance)),
 }
 SENSOR_NEEDS = {"features": ("camera",)}
 

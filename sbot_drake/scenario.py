@@ -38,6 +38,9 @@ PROFILES = {
     # name: (plant time step in s, base model)
     "planar": (0.01, "planar"),
     "fast": (0.1, "planar"),
+    # fast's step, its planar base on two wheels whose friction holds it sideways (models.py;
+    # docs/CHOICES.md, "How the planar model drives"): a check of transfer, not for evolution
+    "fast-wheels": (0.1, "wheels"),
     "3d": (0.01, "3d"),
 }
 
@@ -185,7 +188,8 @@ class ZoneSpec:
 @dataclass
 class Scenario:
     """A world and how long to run it. `profile` is 'planar' (default; SAP, dt 0.01 s),
-    'fast' (dt 0.1 s, for evolution) or '3d' (free-floating bases on wheels, dt 0.01 s)."""
+    'fast' (dt 0.1 s, for evolution), 'fast-wheels' (fast's planar bases driven by wheels
+    on a floor) or '3d' (free-floating bases on wheels, dt 0.01 s)."""
 
     profile: str = "planar"
     duration: float = 10.0

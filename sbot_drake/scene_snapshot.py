@@ -40,7 +40,7 @@ class SceneReader:
         robots = world.robots
         self._turret_q = np.array([[r.turret_joint.position_start(), r.turret_release.position_start()] for r in robots], dtype=int).reshape(-1, 2)
         if self._planar:
-            self._base_q = np.array([[j.position_start() for j in r.drive_joints] for r in robots], dtype=int).reshape(-1, 3)
+            self._base_q = np.array([[j.position_start() for j in r.base_joints] for r in robots], dtype=int).reshape(-1, 3)
         else:  # floating base: q = [qw, qx, qy, qz, x, y, z]
             self._base_q = np.array([r.chassis.floating_positions_start() for r in robots], dtype=int)[:, None] + np.arange(7)
         self._prey_q = None

@@ -154,7 +154,7 @@ class DivergenceCheck:
         """(M, 2) indices into the plant's v of each robot's and the prey's x, y velocity."""
         world = self.world
         if world.planar:
-            joints = [r.drive_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
+            joints = [r.base_joints[:2] for r in world.robots] + ([world.prey_joints[:2]] if world.prey_joints else [])
             rows = [[j.velocity_start() for j in pair] for pair in joints]
         else:
             bodies = [r.chassis for r in world.robots] + ([world.prey_body] if world.prey_body is not None else [])

@@ -9,7 +9,8 @@ handles. Nothing here knows about sensors or controllers.
 
 The planar profiles drive each chassis through prismatic x, y and revolute yaw joints whose
 velocity servos are fed the treels' kinematics (actuators/drive.py); the 3d profile drives
-two wheel joints and lets contact with the ground do the rest.
+two wheel joints and lets contact with the ground do the rest; `fast-wheels` puts the planar
+base (x, y, yaw joints, no servos) on two driven wheels that touch a floor.
 """
 from __future__ import annotations
 
@@ -46,10 +47,11 @@ class RobotHandles:
     turret_joint: object  # RevoluteJoint with the turret motor (chassis -> turret_base)
     turret_release: object  # passive RevoluteJoint (turret_base -> turret), locked unless free
     jaw_joints: tuple  # (jaw_x, jaw_y, jaw_yaw)
-    drive_joints: tuple  # planar: (x, y, yaw); 3d: (wheel_left, wheel_right)
+    base_joints: tuple  # the planar base's (x, y, yaw) joints; 3d: () (a free body)
+    drive_joints: tuple  # planar: the base's (x, y, yaw); wheels and 3d: (wheel_left, wheel_right)
     turret_actuator: object  # JointActuator
     drive_actuators: tuple
-    floor_bodies: tuple  # the bodies that touch the floor: 3d: the treels' wheels; planar: ()
+    floor_bodies: tuple  # the bodies that touch the floor: the wheels (wheels, 3d); planar: ()
     # Position of each joint's coordinate in this instance's state vector [q; v]:
     q_index: dict = field(default_factory=dict)
 
@@ -73,6 +75,14 @@ class World:
 
     @property
     def planar(self) -> bool:
+        """The s-bots and the prey stand on planar bases (x, y, yaw joints): every profile
+        but 3d."""
+        return self.scenario.model_profile != "3d"
+
+    @property
+    def servo_drive(self) -> bool:
+        """The s-bots are driven by their base's velocity servos (planar, fast), not by
+        wheels (fast-wheels, 3d)."""
         return self.scenario.model_profile == "planar"
 
     def target_body(self, target):
@@ -92,9 +102,10 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
     joint = lambda n: plant.GetJointByName(n, instance)  # noqa: E731
     turret_joint = joint("turret_joint")
     turret_actuator = _add_actuator(plant, turret_joint, params.TURRET_TORQUE_LIMIT, params.TURRET_KP, params.TURRET_KD)
+    base_joints = (joint("x"), joint("y"), joint("yaw")) if profile != "3d" else ()
     if profile == "planar":
         floor_bodies = ()  # the planar s-bot has no floor: its base joints carry it
-        drive_joints = (joint("x"), joint("y"), joint("yaw"))
+        drive_joints = base_joints
         drive_actuators = tuple(
             _add_actuator(plant, j, effort, 0.0, gain)
             for j, effort, gain in zip(
@@ -104,16 +115,19 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
             )
         )
     else:
-        floor_bodies = tuple(plant.GetBodyByName(link, instance) for link in treel_wheel_links())
         drive_joints = tuple(joint(f"{axle_wheel_link(side)}_joint") for side, _ in TREEL_SIDES)
-        # A treel: each end wheel turns with its axle wheel at the same rim speed, as a
-        # track's wheels do (q_end = (r / r_end) q_axle; SAP enforces a coupler constraint
-        # like a weld, near-rigidly). Only the axle wheels have motors.
-        for side, _ in TREEL_SIDES:
-            for end, _ in TREEL_ENDS:
-                plant.AddCouplerConstraint(joint(f"{end_wheel_link(side, end)}_joint"),
-                                           joint(f"{axle_wheel_link(side)}_joint"),
-                                           params.WHEEL_RADIUS / params.END_WHEEL_RADIUS)
+        if profile == "wheels":
+            floor_bodies = tuple(plant.GetBodyByName(axle_wheel_link(side), instance) for side, _ in TREEL_SIDES)
+        else:
+            floor_bodies = tuple(plant.GetBodyByName(link, instance) for link in treel_wheel_links())
+            # A treel: each end wheel turns with its axle wheel at the same rim speed, as a
+            # track's wheels do (q_end = (r / r_end) q_axle; SAP enforces a coupler constraint
+            # like a weld, near-rigidly). Only the axle wheels have motors.
+            for side, _ in TREEL_SIDES:
+                for end, _ in TREEL_ENDS:
+                    plant.AddCouplerConstraint(joint(f"{end_wheel_link(side, end)}_joint"),
+                                               joint(f"{axle_wheel_link(side)}_joint"),
+                                               params.WHEEL_RADIUS / params.END_WHEEL_RADIUS)
         # Per wheel: force K_v/2 (v_cmd - v) at the rim, so torque gain K_v/2 r^2 (N m s/rad).
         r = params.WHEEL_RADIUS
         drive_actuators = tuple(
@@ -129,6 +143,7 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
         turret_joint=turret_joint,
         turret_release=joint("turret_release"),
         jaw_joints=(joint("jaw_x"), joint("jaw_y"), joint("jaw_yaw")),
+        base_joints=base_joints,
         drive_joints=drive_joints,
         turret_actuator=turret_actuator,
         drive_actuators=drive_actuators,
@@ -137,9 +152,11 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
 
 
 def _add_prey(plant, parser, profile: str):
-    (instance,) = parser.AddModelsFromString(prey_sdf(profile), "sdf")
+    """The prey on a planar base (x, y, yaw joints with friction actuators) in every profile
+    but 3d, where it is a free body on feet."""
+    (instance,) = parser.AddModelsFromString(prey_sdf("3d" if profile == "3d" else "planar"), "sdf")
     body = plant.GetBodyByName("prey", instance)
-    if profile != "planar":
+    if profile == "3d":
         return instance, body, ()
     joints = tuple(plant.GetJointByName(n, instance) for n in ("x", "y", "yaw"))
     # Coulomb friction with the floor: a spring (and damper) towards a stick-slip anchor,
@@ -222,7 +239,7 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
     prey_joints = ()
     if scenario.prey is not None:
         prey_instance, prey_body, prey_joints = _add_prey(plant, parser, profile)
-    ground = _add_ground(plant) if profile == "3d" else None
+    ground = _add_ground(plant) if profile in ("3d", "wheels") else None
 
     # One weld per (gripper, target) pair, declared before Finalize (SAP needs it so) and
     # switched off in every new context; the jaw frame coincides with the target body's
@@ -261,8 +278,8 @@ def add_world(builder, scenario: Scenario, sampled_outputs: bool = False) -> Wor
         # at one point of its rim and rock: docs/CHOICES.md, "3d profile").
         inspector = scene_graph.model_inspector()
         rings = [g for i in range(len(robots)) for g in collision_geometries[i]]
-        if prey_body is not None:
-            rings += [g for g in collision_geometries[PREY] if inspector.GetName(g).endswith("::body")]
+        if prey_body is not None:  # the planar prey slides on its base: none of it touches the floor
+            rings += [g for g in collision_geometries[PREY] if profile != "3d" or inspector.GetName(g).endswith("::body")]
         manager.Apply(CollisionFilterDeclaration().ExcludeBetween(GeometrySet(ground), GeometrySet(rings)))
         # The running gear (the treels' wheels) touches the floor and nothing else: other
         # bodies meet an s-bot at its ring, as in the planar model.
@@ -291,9 +308,9 @@ def place_bodies(world: World, root_context, poses: np.ndarray) -> None:
     plant_context = plant.GetMyMutableContextFromRoot(root_context)
     for robot, (x, y, yaw) in zip(world.robots, poses):
         if world.planar:
-            robot.drive_joints[0].set_translation(plant_context, x)
-            robot.drive_joints[1].set_translation(plant_context, y)
-            robot.drive_joints[2].set_angle(plant_context, yaw)
+            robot.base_joints[0].set_translation(plant_context, x)
+            robot.base_joints[1].set_translation(plant_context, y)
+            robot.base_joints[2].set_angle(plant_context, yaw)
         else:
             X = RigidTransform(RotationMatrix.MakeZRotation(yaw), [x, y, 0.0005])
             plant.SetFreeBodyPose(plant_context, robot.chassis, X)

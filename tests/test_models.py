@@ -36,12 +36,13 @@ def _load(name: str) -> MultibodyPlant:
     return plant
 
 
-# File -> total mass (kg): the s-bot's 0.66 kg [specs] (chassis 0.40 + turret 0.26; in 3d
-# the chassis gives 2 x 0.02 kg to its axle wheels and 4 x 0.005 kg to its end wheels) plus
-# TINY_MASS bookkeeping links (planar base_x, base_y; turret_base and the three-link jaw
+# File -> total mass (kg): the s-bot's 0.66 kg [specs] (chassis 0.40 + turret 0.26; the
+# chassis gives 2 x 0.02 kg to its axle wheels, in 3d also 4 x 0.005 kg to its end wheels)
+# plus TINY_MASS bookkeeping links (planar base_x, base_y; turret_base and the three-link jaw
 # chain), the prey's 2.31 kg [paper].
 MASSES = {
     "sbot_planar.sdf": params.SBOT_MASS + 6 * TINY_MASS,
+    "sbot_wheels.sdf": params.SBOT_MASS + 6 * TINY_MASS,
     "sbot_3d.sdf": params.SBOT_MASS + 4 * TINY_MASS,
     "prey_planar.sdf": params.PREY_MASS + 2 * TINY_MASS,
     "prey_3d.sdf": params.PREY_MASS,
@@ -60,7 +61,8 @@ TREEL_JOINTS = ["wheel_left_joint", "wheel_right_joint"] + [
     f"wheel_{side}_{end}_joint" for side in ("left", "right") for end in ("front", "back")]  # axle and end wheels
 
 
-@pytest.mark.parametrize("profile, drive_joints", [("planar", ["x", "y", "yaw"]), ("3d", TREEL_JOINTS)])
+@pytest.mark.parametrize("profile, drive_joints", [("planar", ["x", "y", "yaw"]), ("3d", TREEL_JOINTS),
+                                                   ("wheels", ["x", "y", "yaw", "wheel_left_joint", "wheel_right_joint"])])
 def test_sbot_joints(profile, drive_joints):
     plant = _load(f"sbot_{profile}.sdf")
     names = {plant.get_joint(j).name() for j in plant.GetJointIndices(plant.GetModelInstanceByName("sbot"))}

@@ -1,6 +1,7 @@
-"""The fidelity profiles agree: planar (SAP, dt 0.01 s), fast (dt 0.1 s) and 3d (wheels on
-a floor, dt 0.01 s) give the same drive kinematics and the same pull; the 3d s-bot stays
-upright and pushes a wall with the drive's full force.
+"""The fidelity profiles agree: planar (SAP, dt 0.01 s), fast (dt 0.1 s), fast-wheels (fast's
+planar base on two wheels on a floor) and 3d (wheels on a floor, dt 0.01 s) give the same
+drive kinematics and the same pull; the 3d s-bot stays upright, and wheels push a wall with
+the drive's full force.
 """
 import math
 
@@ -12,8 +13,8 @@ from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, 
 from sbot_drake import params
 from sbot_drake.trial import TrialRunner
 
-PROFILES = ("planar", "fast", "3d")
-TOLERANCE = {"planar": 0.01, "fast": 0.01, "3d": 0.05}  # relative
+PROFILES = ("planar", "fast", "fast-wheels", "3d")
+TOLERANCE = {"planar": 0.01, "fast": 0.01, "fast-wheels": 0.01, "3d": 0.05}  # relative
 
 
 def _drive_and_spin(profile: str) -> str:
@@ -57,7 +58,7 @@ def test_connection_is_rigid_in_every_profile(pull, request):
     # "Rigid when firm" (Sec. 3): under the 2.52 N pull the centres stay GRIP_DISTANCE
     # apart within 2 mm.
     profile, record = pull
-    if profile == "fast":
+    if profile in ("fast", "fast-wheels"):
         # Known limitation (docs/CHOICES.md): SAP's near-rigid weld gives with dt^2; at
         # dt = 0.1 s it stretches ~2 cm under this pull. Strict: fixing it must show here.
         request.applymarker(pytest.mark.xfail(strict=True, reason="SAP weld compliance at dt = 0.1 s"))
@@ -91,43 +92,53 @@ def test_3d_robot_stays_upright():
     assert np.abs(heights).max() < 2e-3
 
 
-def test_3d_only_the_treels_wheels_touch_the_floor_and_nothing_else():
-    # Read from SceneGraph's collision filters: the floor meets each s-bot's six wheels and
-    # no other part of it; the wheels meet nothing but the floor (other bodies meet an
-    # s-bot at its ring, as in the planar model).
-    runner = TrialRunner(scenario("""
-        profile: 3d
+WHEELS = {"3d": ["wheel_left", "wheel_right", "wheel_left_front", "wheel_left_back", "wheel_right_front",
+                  "wheel_right_back"], "fast-wheels": ["wheel_left", "wheel_right"]}
+
+
+@pytest.mark.parametrize("profile", sorted(WHEELS))
+def test_only_the_wheels_touch_the_floor_and_nothing_else(profile):
+    # Read from SceneGraph's collision filters: the floor meets each s-bot's wheels (3d: six,
+    # fast-wheels: its two axle wheels) and no other part of it, nor the prey (3d: but its
+    # feet); the wheels meet nothing but the floor (other bodies meet an s-bot at its ring,
+    # as in the planar model).
+    runner = TrialRunner(scenario(f"""
+        profile: {profile}
         duration: 1
-        robots: [{x: 0, y: 0}, {x: 0.5, y: 0}]
+        robots: [{{x: 0, y: 0}}, {{x: 0.5, y: 0}}]
+        prey: {{x: 1.0, y: 0}}
     """))
     plant, world = runner.plant, runner.world
     inspector = world.scene_graph.model_inspector()
     (floor,) = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if inspector.GetName(g) == "ground"]
     geometries = lambda bodies: [g for b in bodies for g in plant.GetCollisionGeometriesForBody(b)]  # noqa: E731
+    prey = [g for g in plant.GetCollisionGeometriesForBody(world.prey_body) if "foot" not in inspector.GetName(g)]
+    assert prey and all(inspector.CollisionFiltered(floor, g) for g in prey)
     for robot in world.robots:
-        assert sorted(body.name() for body in robot.floor_bodies) == sorted(
-            ["wheel_left", "wheel_right", "wheel_left_front", "wheel_left_back", "wheel_right_front", "wheel_right_back"])
+        assert sorted(body.name() for body in robot.floor_bodies) == sorted(WHEELS[profile])
         wheels = geometries(robot.floor_bodies)
         rest = geometries(plant.get_body(b) for b in plant.GetBodyIndices(robot.instance)
                           if plant.get_body(b) not in robot.floor_bodies)
-        assert len(wheels) == 6 and rest
+        assert len(wheels) == len(WHEELS[profile]) and rest
         assert not any(inspector.CollisionFiltered(floor, g) for g in wheels)
         assert all(inspector.CollisionFiltered(floor, g) for g in rest)
         others = [g for g in inspector.GetAllGeometryIds(Role.kProximity) if g != floor and g not in wheels]
         assert all(inspector.CollisionFiltered(w, g) for w in wheels for g in others)
 
 
+@pytest.mark.parametrize("profile", ["3d", "fast-wheels"])
 @pytest.mark.parametrize("yaw_deg", [90, 45])
-def test_3d_pushes_a_wall_with_the_drives_full_force(yaw_deg):
-    # Driving at full speed into a wall 0.3 m ahead: pressed at ring height, the chassis
-    # tilts onto its back end wheels, which drive too (a treel), so the push is the drive's
-    # limit, DRIVE_FORCE_LIMIT = 3.88 N, at any heading (the planar profiles: 3.89 N head-on
-    # along a world axis). With frictionless casters in their place (until 2026-12-18) the
-    # weight went onto the back caster and the wheels slipped at 2.71 N.
+def test_wheels_push_a_wall_with_the_drives_full_force(profile, yaw_deg):
+    # Driving at full speed into a wall 0.3 m ahead, the push is the drive's limit,
+    # DRIVE_FORCE_LIMIT = 3.88 N, at any heading (the servo profiles: 3.89 N head-on along
+    # a world axis, more on a diagonal). In 3d, pressed at ring height, the chassis tilts
+    # onto its back end wheels, which drive too (a treel); with frictionless casters in
+    # their place (until 2026-12-18) the weight went onto the back caster and the wheels
+    # slipped at 2.71 N. fast-wheels cannot tilt: its two wheels carry W/2 each throughout.
     yaw = math.radians(yaw_deg)
     cx, cy, px, py = 0.3 * math.cos(yaw), 0.3 * math.sin(yaw), -math.sin(yaw), math.cos(yaw)
     _, record = run_script(f"""
-        profile: 3d
+        profile: {profile}
         duration: 3
         noise: false
         walls: [{{x0: {cx - px}, y0: {cy - py}, x1: {cx + px}, y1: {cy + py}}}]

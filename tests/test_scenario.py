@@ -79,7 +79,7 @@ ERRORS = [
     _error("overlapping-robots", "robots:\n  - {x: 0}\n  - {x: 0.1}\n", "robots[0]", "sbot1", "16.0 mm"),
     _error("overlapping-later-robots", "robots:\n  - {x: 5}\n  - {x: 0}\n  - {x: 0.1, y: 0.05}\n", "robots[1]", "sbot2"),
     _error("robot-overlaps-prey", "prey: {x: 0.1, y: 0}\n" + ONE_ROBOT, "robots[0]", "prey", "58.0 mm"),
-    _error("unknown-profile", "profile: 2d\n" + ONE_ROBOT, "profile", "2d", "planar, fast, 3d"),
+    _error("unknown-profile", "profile: 2d\n" + ONE_ROBOT, "profile", "2d", "planar, fast, fast-wheels, 3d"),
     _error("unknown-arena", "arena: maze\n" + ONE_ROBOT, "arena", "maze", "corridor"),
     _error("unknown-controller", "robots:\n  - {x: 0}\n  - {x: 1, controller: !Neural {}}\n",
            "robots[1]", "!Neural", "!Scripted", "!Modular", "!Ctrnn"),

@@ -3,7 +3,8 @@ docs/EXPERIMENT2_NOTES.md, sections 3 and 7: the 3d transfer gap). Straight pull
 between `fast` and `3d`; members pulling across the swarm-bot's motion are resisted far
 more by 3d's wheels (Coulomb friction sideways) than by the planar servos (the drive's
 slope sideways). The second test pins that
-known gap: if it fails, the gap has changed and that note must be measured again."""
+known gap: if it fails, the gap has changed and that note must be measured again. The
+third: fast-wheels' wheels close it, at fast's time step."""
 from __future__ import annotations
 
 import numpy as np
@@ -26,6 +27,17 @@ def test_members_pulling_sideways_are_resisted_more_in_3d():
     np.testing.assert_allclose(three_d.headings, fast.headings, atol=3.0)  # the same formation in both
     assert fast.speed > 0.8 * params.MAX_LINEAR_SPEED
     assert three_d.speed < 0.8 * fast.speed
+
+
+@pytest.mark.parametrize("name", ["fan", "dragged sideways"])
+def test_fast_wheels_resists_sideways_pulls_as_3d_does(name):
+    # fast-wheels' wheels hold sideways by Coulomb friction, as 3d's do, at fast's 0.1 s
+    # step (docs/CHOICES.md, "How the planar model drives"): the fan that 3d slows to 0.092
+    # m/s against fast's 0.133, and the s-bot dragged across its treels (0.078 against 0.100).
+    wheels, three_d = pull(PATTERNS[name], "fast-wheels"), pull(PATTERNS[name], "3d")
+    assert wheels.connections == three_d.connections == 2
+    np.testing.assert_allclose(wheels.headings, three_d.headings, atol=3.0)
+    assert wheels.speed == pytest.approx(three_d.speed, rel=0.06)
 
 
 def hand_made_trace(T=6):

@@ -9,7 +9,7 @@ from sbot_drake.sensors.torque import SATURATION, TorqueSensor
 
 
 def _read(u, yaw, noise):
-    sensor = TorqueSensor(0, planar=True, num_actuators=4)
+    sensor = TorqueSensor(0, servo_drive=True, num_actuators=4)
     context = sensor.CreateDefaultContext()
     scene = make_scene(np.zeros((1, 2)), chassis_yaw=yaw, noise_enabled=noise, noise_seed=3 if noise else None)
     sensor.GetInputPort("actuation").FixValue(context, np.asarray(u, dtype=float))
@@ -34,7 +34,7 @@ def test_torque_noise_within_five_percent_of_saturation():
 
 @pytest.mark.parametrize("turret, chassis, expected", [(0.5, 0.2, 0.3), (3.0, -3.0, 6.0 - 2 * np.pi), (-1.0, 0.0, -1.0)])
 def test_turret_encoder_reads_turret_relative_to_chassis(turret, chassis, expected):
-    sensor = TorqueSensor(0, planar=True, num_actuators=4)
+    sensor = TorqueSensor(0, servo_drive=True, num_actuators=4)
     context = sensor.CreateDefaultContext()
     scene = make_scene(np.zeros((1, 2)), turret_yaw=turret, chassis_yaw=chassis, noise_enabled=True, noise_seed=1)
     sensor.GetInputPort("scene").FixValue(context, AbstractValue.Make(scene))

@@ -35,11 +35,11 @@ def test_an_unwound_bearing_is_taken_the_short_way():
     assert motor_setpoint(0.0, 1.0, 120.085) == pytest.approx(1.0 - (1.0 + 120.085 - 19 * 2 * math.pi))
 
 
-@pytest.mark.parametrize("planar", [True, False])
-def test_symbolic_drive_uses_the_same_setpoint(planar):
-    num_state = 8 if planar else 6
+@pytest.mark.parametrize("servo_drive", [True, False])
+def test_symbolic_drive_uses_the_same_setpoint(servo_drive):
+    num_state = 8 if servo_drive else 6
     q_index = {"turret_joint": 0, "turret_release": 1, "yaw": 2}
-    drive = make_drive(SimpleNamespace(q_index=q_index), planar, num_state)
+    drive = make_drive(SimpleNamespace(q_index=q_index), servo_drive, num_state)
     context = drive.CreateDefaultContext()
     rng = np.random.default_rng(3)
     for command, motor, bearing in CASES + [tuple(rng.uniform(-40, 40, 3)) for _ in range(20)]:

@@ -11,7 +11,7 @@ Kinematics (treels as wheels of effective radius r, track L, speeds clipped to +
     omega = r (w_r - w_l) / L  turning rate (rad/s)
 - planar: the x, y servos get the world-frame velocity (v cos(yaw), v sin(yaw)) and the yaw
   servo omega; each saturates at the treels' force limit, so a robot pushing a wall stalls.
-- 3d: the wheel servos get w_l and w_r; contact with the floor does the rest.
+- 3d and fast-wheels: the wheel servos get w_l and w_r; contact with the floor does the rest.
 The turret servo gets the commanded angle (relative to the chassis, less the angle of the
 turret's free bearing, the short way: kernels/turret.py, whose formula this evaluates
 symbolically) and zero velocity; while the turret is free, its own angle (so it only
@@ -31,8 +31,9 @@ def _clip(expression, limit: float):
     return sym_max(-limit, sym_min(limit, expression))
 
 
-def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
-    """Drive system for `robot` (world.RobotHandles) with a `num_state`-sized plant state input."""
+def make_drive(robot, servo_drive: bool, num_state: int) -> SymbolicVectorSystem:
+    """Drive system for `robot` (world.RobotHandles) with a `num_state`-sized plant state input:
+    set-points of the base's velocity servos (`servo_drive`) or of the wheels' motors."""
     commands = [Variable(f"cmd_{c.name.lower()}") for c in Command]
     state = [Variable(f"x{k}") for k in range(num_state)]
     limit = params.WHEEL_SPEED_LIMIT
@@ -48,7 +49,7 @@ def make_drive(robot, planar: bool, num_state: int) -> SymbolicVectorSystem:
         motor,
         command - bearing + TWO_PI * floor((motor + bearing - command) / TWO_PI + 0.5),
     )
-    if planar:
+    if servo_drive:
         r, track = params.WHEEL_RADIUS, params.AXLE_TRACK
         yaw = state[robot.q_index["yaw"]]
         speed = r * (left + right) / 2
@@ -70,7 +71,7 @@ def add_drive(builder, world, robot, commands_port, prefix: str = ""):
     state_port = plant.get_state_output_port(robot.instance)
     mux = builder.AddSystem(Multiplexer([commands_port.size(), state_port.size()]))
     mux.set_name(f"{prefix}{robot.name}/drive_mux")
-    drive = builder.AddSystem(make_drive(robot, world.planar, state_port.size()))
+    drive = builder.AddSystem(make_drive(robot, world.servo_drive, state_port.size()))
     drive.set_name(f"{prefix}{robot.name}/drive")
     builder.Connect(commands_port, mux.get_input_port(0))
     builder.Connect(state_port, mux.get_input_port(1))

@@ -67,7 +67,7 @@ class ModularFleet(LeafSystem):
         S, n = self.scenes, self.n
         R = self.robots = S * n
         self.start_rule = start_rule
-        self.planar = worlds[0].planar
+        self.servo_drive = worlds[0].servo_drive
         self.readers = [SceneReader(world) for world in worlds]
         arena = worlds[0].arena
         self._zones = tuple(TemperatureZone(z.x_min, z.x_max, z.y_min, z.y_max, int(z.temperature)) for z in arena.zones)
@@ -191,7 +191,7 @@ class ModularFleet(LeafSystem):
             elif current.mode in (Mode.WAITING, Mode.TRANSPORT):
                 torques = np.zeros(3)
                 if reads_torques(current, self.start_rule):
-                    torques = torque_readings(self._actuation[s][i].Eval(context), scene.chassis_yaw[i], self.planar,
+                    torques = torque_readings(self._actuation[s][i].Eval(context), scene.chassis_yaw[i], self.servo_drive,
                                               scene.noise_for(i, "torques"))
                 percepts = Percepts(t=t, detections=_detections(camera, i), torques=torques,
                                     turret_angle=turret_angle(scene, i))

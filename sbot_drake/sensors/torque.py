@@ -4,9 +4,9 @@ The transport module detects stagnation when these exceed a threshold. Read from
 net actuation of the robot's PD actuators (ordered turret, then drive, as world.py adds them).
 
 Output "torques": [left treel force (N), right treel force (N), turret torque (N m)].
-- planar: the base servos' world-frame force (u_x, u_y) and torque u_yaw are split into the
+- planar, fast: the base servos' world-frame force (u_x, u_y) and torque u_yaw are split into the
   two treels: F = u_x cos(yaw) + u_y sin(yaw) forward, F_l = F/2 - u_yaw/L, F_r = F/2 + u_yaw/L.
-- 3d: each wheel's torque divided by the wheel radius.
+- 3d, fast-wheels: each wheel's torque divided by the wheel radius.
 Noise: uniform within NOISE_FRACTION of each reading's saturation: DRIVE_FORCE_LIMIT / 2 per
 treel (each treel's share of the drive's force limit), TURRET_TORQUE_LIMIT for the turret.
 
@@ -27,11 +27,11 @@ from sbot_drake.kernels.vision import wrap_angle
 SATURATION = np.array([params.DRIVE_FORCE_LIMIT / 2, params.DRIVE_FORCE_LIMIT / 2, params.TURRET_TORQUE_LIMIT])
 
 
-def torque_readings(u: np.ndarray, chassis_yaw: float, planar: bool, noise: np.ndarray) -> np.ndarray:
+def torque_readings(u: np.ndarray, chassis_yaw: float, servo_drive: bool, noise: np.ndarray) -> np.ndarray:
     """[left treel (N), right treel (N), turret (N m)] from one robot's net actuation `u`
-    (turret, then drive actuators), its chassis yaw (rad) and its 3 noise draws in [-1, 1]
-    (module docstring)."""
-    if planar:
+    (turret, then drive actuators: the base's servos if `servo_drive`, else the wheels'), its
+    chassis yaw (rad) and its 3 noise draws in [-1, 1] (module docstring)."""
+    if servo_drive:
         forward = u[1] * np.cos(chassis_yaw) + u[2] * np.sin(chassis_yaw)
         turn = u[3] / params.AXLE_TRACK
         left, right = forward / 2 - turn, forward / 2 + turn
@@ -48,10 +48,10 @@ def turret_angle(scene, i: int) -> float:
 class TorqueSensor(LeafSystem):
     """`sbot{i}/torques`: inputs "actuation" (plant net actuation of this robot), "scene"."""
 
-    def __init__(self, robot_index: int, planar: bool, num_actuators: int):
+    def __init__(self, robot_index: int, servo_drive: bool, num_actuators: int):
         super().__init__()
         self.robot_index = robot_index
-        self._planar = planar
+        self._servo_drive = servo_drive
         self._actuation = self.DeclareVectorInputPort("actuation", num_actuators)
         self._scene = self.DeclareAbstractInputPort("scene", AbstractValue.Make(None))
         self.DeclareVectorOutputPort("torques", 3, self._Calc)
@@ -63,5 +63,5 @@ class TorqueSensor(LeafSystem):
     def _Calc(self, context, output):
         scene = self._scene.Eval(context)
         i = self.robot_index
-        output.SetFromVector(torque_readings(self._actuation.Eval(context), scene.chassis_yaw[i], self._planar,
+        output.SetFromVector(torque_readings(self._actuation.Eval(context), scene.chassis_yaw[i], self._servo_drive,
                                              scene.noise_for(i, "torques")))

@@ -1,0 +1,138 @@
+"""The `fast-wheels` profile against `fast` and `3d`: one s-bot's mechanics, and the bare
+plant's cost in Experiment 2's batched setting (docs/CHOICES.md, "How the planar model
+drives"; docs/EXPERIMENT2_NOTES.md, section 8).
+
+    .venv/bin/python experiments/fast_wheels.py [--reps 3] [--cycles 200]
+
+fast-wheels keeps fast's planar base (x, y, yaw joints) and time step (0.1 s) but drives it
+through two wheels that reach a fixed depth into a floor, so that each carries W/2 and the
+floor's Coulomb friction (mu W = 4.85 N in all) holds the s-bot sideways, as 3d's wheels do.
+
+Printed, one s-bot, noise off, no controller (the plant's desired-state input fixed):
+1. from rest, treels at +6.5 rad/s: the speed after 1, 2, 3 control periods (m/s);
+2. a horizontal force on the chassis, ramped at 1 N/s from 0 with the treels commanded
+   at 0 rad/s, across the treels (sideways) and along them (forward): the chassis'
+   velocity along the force when it reaches each value (m/s). The servo profiles resist
+   both with the drive's slope, K_v = 33.6 N/(m/s), up to 3.88 N per world axis; 3d's
+   wheels, like treels, hold sideways by friction up to mu W.
+Then the bare plant's CPU time per robot-step: K = 16 corridor scenes, each its own plant
+(the profile's world.add_world with sampled outputs, as the batched engine builds them),
+3 s-bots per scene driving slow arcs (treels 2 and 3 rad/s), no sensors or controllers;
+each profile `reps` times, interleaved, the minimum kept; the ratio is to fast's in the
+same run.
+"""
+import argparse
+
+import numpy as np
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from lighter_fast_model import SCENES, plant_cost_us_per_robot_step  # experiments/, beside this script
+from sbot_drake import params
+from sbot_drake.experiment2 import corridor
+from sbot_drake.scenario import RobotSpec, Scenario
+from sbot_drake.world import add_world, place_bodies, prepare_context
+
+PROFILES = ("fast", "fast-wheels", "3d")
+RAMP = 1.0  # N/s
+
+
+def desired_state(world, robot, left: float, right: float) -> np.ndarray:
+    """The robot's PD actuators' desired state [q_d; v_d] (turret, then drive, as world.py
+    adds them) for treel speeds `left`, `right` (rad/s), turret aligned, chassis heading 0."""
+    if world.servo_drive:
+        v = params.WHEEL_RADIUS * (left + right) / 2  # heading 0: along world x
+        omega = params.WHEEL_RADIUS * (right - left) / params.AXLE_TRACK
+        return np.array([0.0, 0.0, 0.0, 0.0, 0.0, v, 0.0, omega])
+    return np.array([0.0, 0.0, 0.0, 0.0, left, right])
+
+
+def one_sbot(profile: str, left: float, right: float, seconds: float, force=None) -> np.ndarray:
+    """(steps, 2) chassis velocity (world x, y; m/s) at every control period of `seconds`
+    s, the s-bot at the origin heading +x; `force(t)` (N, world x, y) on its chassis."""
+    builder = DiagramBuilder()
+    world = add_world(builder, Scenario(profile=profile, duration=seconds, noise=False, arena="empty", robots=[RobotSpec()]))
+    plant, robot = world.plant, world.robots[0]
+    source = builder.AddSystem(ConstantVectorSource(desired_state(world, robot, left, right)))
+    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(robot.instance))
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    prepare_context(world, context)
+    place_bodies(world, context, np.zeros((1, 3)))
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    simulator = Simulator(diagram, context)
+    velocities = []
+    for k in range(int(round(seconds / params.CONTROL_PERIOD))):
+        if force is not None:
+            push = ExternallyAppliedSpatialForce()
+            push.body_index = robot.chassis.index()
+            push.p_BoBq_B = [0.0, 0.0, params.CHASSIS_HEIGHT / 2]
+            fx, fy = force(k * params.CONTROL_PERIOD)
+            push.F_Bq_W = SpatialForce([0.0, 0.0, 0.0], [fx, fy, 0.0])
+            plant.get_applied_spatial_force_input_port().FixValue(plant_context, [push])
+        simulator.AdvanceTo((k + 1) * params.CONTROL_PERIOD)
+        velocities.append(plant.EvalBodySpatialVelocityInWorld(plant_context, robot.chassis).translational()[:2])
+    return np.array(velocities)
+
+
+def mechanics(profile: str) -> None:
+    speed = np.hypot(*one_sbot(profile, 6.5, 6.5, 0.3).T)
+    print(f"{profile}: from rest at full speed, after 1, 2, 3 periods: {speed[0]:.4f}, {speed[1]:.4f}, "
+          f"{speed[2]:.4f} m/s (top speed {params.MAX_LINEAR_SPEED:.4f})")
+    for name, axis in (("sideways", 1), ("forward", 0)):
+        direction = np.eye(2)[axis]
+        v = one_sbot(profile, 0.0, 0.0, 8.0, force=lambda t: RAMP * t * direction)[:, axis]
+        # the force during period k is RAMP k dt: the velocity at its end, for each value
+        forces = (1.0, 2.0, 3.0, 3.5, 4.0, 4.5, 5.0, 6.0)
+        print(f"  {name} force " + ", ".join(f"{f:.1f} N: {v[int(round(f / RAMP / params.CONTROL_PERIOD))]:.4f}"
+                                            for f in forces) + " m/s")
+
+
+def batched_plants(profile: str):
+    builder = DiagramBuilder()
+    scenario = corridor.corridor_scenario(profile)
+    worlds = []
+    for s in range(SCENES):
+        world = add_world(builder, scenario, sampled_outputs=True)
+        world.plant.set_name(f"scene{s}/plant")
+        world.scene_graph.set_name(f"scene{s}/scene_graph")
+        for robot in world.robots:
+            source = builder.AddSystem(ConstantVectorSource(desired_state(world, robot, 2.0, 3.0)))
+            builder.Connect(source.get_output_port(), world.plant.get_desired_state_input_port(robot.instance))
+        worlds.append(world)
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    for world in worlds:
+        prepare_context(world, context)
+        place_bodies(world, context, corridor.draw_trial(3).poses)
+    return diagram, context
+
+
+def cost_us_per_robot_step(profile: str, cycles: int) -> float:
+    return plant_cost_us_per_robot_step(*batched_plants(profile), cycles)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--reps", type=int, default=3)
+    parser.add_argument("--cycles", type=int, default=200)
+    args = parser.parse_args()
+    for profile in PROFILES:
+        mechanics(profile)
+    timed = ("fast", "fast-wheels")
+    best = {p: np.inf for p in timed}
+    for rep in range(args.reps):
+        for profile in timed:
+            cost = cost_us_per_robot_step(profile, args.cycles)
+            best[profile] = min(best[profile], cost)
+            print(f"rep {rep} {profile}: {cost:.1f} us per robot-step", flush=True)
+    for profile in timed:
+        print(f"{profile}: {best[profile]:.1f} us per robot-step (min of {args.reps}), "
+              f"{best[profile] / best['fast']:.2f}x fast's")
+
+
+if __name__ == "__main__":
+    main()
