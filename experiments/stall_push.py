@@ -56,7 +56,7 @@ def contact_loads(runner) -> list[str]:
 
 
 def main() -> None:
-    for profile in ("fast", "planar", "3d"):
+    for profile in ("fast", "planar", "fast-wheels", "3d"):
         for yaw in (90, 45):
             traction, torques, runner = stall_push(profile, yaw)
             print(f"{profile:6s} heading {yaw:2d} deg: traction (fx, fy) = ({traction[0]:.3f}, {traction[1]:.3f}) N, "

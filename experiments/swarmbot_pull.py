@@ -1,4 +1,4 @@
-"""Does a swarm-bot move alike in fast, planar and 3d when its members drive alike? The
+"""Does a swarm-bot move alike in fast, planar, fast-wheels and 3d when its members drive alike? The
 3d transfer gap of docs/EXPERIMENT2_NOTES.md, section 3: is it the running gear or the closed loop?
 
     .venv/bin/python experiments/swarmbot_pull.py [NETWORK] [--trials N]
@@ -16,8 +16,8 @@ connections at the end. Patterns (headings front to back, deg; treel speeds):
 The turn on the spot overshoots a little, the same in every profile (the headings printed).
 
 Then an evolved network (default: the version-1 network of docs/EXPERIMENT2_NOTES.md,
-section 3) on its first N fresh trials (default 10) in `fast` (batched engine) and `3d`
-(cluster): over the cycles in which the three s-bots are one swarm-bot, how fast it moves
+section 3) on its first N fresh trials (default 10) in `fast` (batched engine), `fast-wheels`
+and `3d` (cluster): over the cycles in which the three s-bots are one swarm-bot, how fast it moves
 and how the chassis lie against the corridor's axis (the light is along +x).
 """
 from __future__ import annotations
@@ -54,8 +54,9 @@ def evolved_swarmbots(network: str, trials: int) -> None:
           "cycles in which the three s-bots are one swarm-bot: its speed (m/s) and each chassis' treel axis "
           "against the corridor's axis (deg, folded to [0, 90])")
     outcomes = {"fast": BatchedCorridor(min(trials, 16)).run([TrialTask(parameters, s, record=True) for s in seeds])}
-    cluster = ClusterCorridor("3d")
-    outcomes["3d"] = [cluster.run(parameters, s) for s in seeds]
+    for profile in ("fast-wheels", "3d"):
+        cluster = ClusterCorridor(profile)
+        outcomes[profile] = [cluster.run(parameters, s) for s in seeds]
     for profile, runs in outcomes.items():
         motion = swarmbot_motion(runs)
         if not motion["cycles"]:

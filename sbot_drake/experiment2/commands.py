@@ -6,7 +6,7 @@
                             --trials 5 --cycles 600]
 
     sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N [--rank fitness|success]]
-                                  [--profiles fast,planar,3d] [--workers K] [--no-replays] [--force]
+                                  [--profiles fast,planar,fast-wheels,3d] [--workers K] [--no-replays] [--force]
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
 
@@ -143,9 +143,10 @@ def add_postevaluate_command(commands) -> None:
     post.add_argument("--trials", type=int, default=100, metavar="N", help="fresh trials per profile (default 100)")
     post.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the fresh trials (default 0)")
     post.add_argument("--profiles", default="fast", metavar="LIST",
-                      help="comma-separated profiles for the fresh trials: fast (default), planar, 3d (transfer)")
+                      help="comma-separated profiles for the fresh trials: fast (default), planar, fast-wheels, "
+                           "3d (transfer)")
     post.add_argument("--workers", type=int, default=1, metavar="K",
-                      help="processes for the planar and 3d trials (default 1; results do not depend on it)")
+                      help="processes for the trials outside fast (default 1; results do not depend on it)")
     post.add_argument("--select", type=int, default=0, metavar="N",
                       help="with a run folder: post-evaluate the best of its best-ever network and latest elites "
                       "on N fresh screening trials each (experiment2/selection.py; the table in selection.csv) "

@@ -54,7 +54,9 @@ ENGINE_VERSION = 2
 #     refuse_mutual_grips): a bias by index, where a fair rule would draw from the seed;
 #   - the planar drive resists a sideways slip no more than a forward one, where treels hold
 #     by Coulomb friction: the transfer gap to `3d` (docs/CHOICES.md, "How the planar model
-#     drives"; docs/EXPERIMENT2_NOTES.md, section 7); no fix within SAP's actuators known.
+#     drives"; docs/EXPERIMENT2_NOTES.md, sections 7 and 8). The `fast-wheels` profile holds
+#     sideways as 3d does at fast's step; evolving in it would need the fleet to command
+#     wheels instead of base servos, at about 1.56x the plant's cost.
 
 
 @dataclass(frozen=True)

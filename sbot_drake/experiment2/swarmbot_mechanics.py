@@ -34,7 +34,7 @@ PATTERNS = {
     "dragged sideways": [(0, FULL, FULL), (0, FULL, FULL), (90, 0.0, 0.0)],  # ... dragged across its treels
     "tug": [(0, FULL, FULL), (0, FULL, FULL), (180, FULL, FULL)],  # two against one
 }
-PROFILES = ("fast", "planar", "3d")
+PROFILES = ("fast", "planar", "fast-wheels", "3d")
 
 
 def chain_scenario(pattern, profile: str) -> str:
