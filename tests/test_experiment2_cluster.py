@@ -45,6 +45,21 @@ def test_cluster_agrees_with_the_batched_engine(cluster):
         assert alone.fitness == pytest.approx(batched.fitness, abs=0.02)
 
 
+def test_fast_wheels_cluster_agrees_with_the_batched_engine_on_wheels():
+    # The engine's fleet commands the wheels' motors in fast-wheels (fleet.WHEELS_DESIRED);
+    # its s-bots drive as the cluster's do, and not as fast's, whose base servos give sideways.
+    engine, cluster = BatchedCorridor(scenes=1, profile="fast-wheels"), ClusterCorridor("fast-wheels")
+    fast = BatchedCorridor(scenes=1).run([TrialTask(driving_network(), 5, cycles=200, record=True)])[0]
+    batched = engine.run([TrialTask(driving_network(), 5, cycles=200, record=True)])[0]
+    alone = cluster.run(driving_network(), 5, cycles=200)
+    np.testing.assert_array_equal(alone.x_i, batched.x_i)
+    assert np.abs(alone.trace["x"] - batched.trace["x"]).max() < 0.05
+    assert np.abs(np.angle(np.exp(1j * (alone.trace["yaw"] - batched.trace["yaw"])))).max() < 0.05  # rad
+    moved = np.hypot(np.diff(batched.trace["x"], axis=0), np.diff(batched.trace["y"], axis=0)).sum(axis=0)
+    assert (moved > 0.04).all()  # m: each drives until its strength runs out (hot area, Eq. 1-3)
+    assert np.abs(fast.trace["x"] - batched.trace["x"]).max() > 0.01  # another model, other paths
+
+
 def test_cluster_strength_stops_the_wheels(cluster):
     low = ((0.0, params.CORRIDOR_LENGTH, 0),)
     bias = np.full(N, -3.0)

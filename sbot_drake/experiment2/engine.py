@@ -2,7 +2,8 @@
 all their s-bots, trials streamed through the scenes until a list of trials is done.
 
 Diagram: per scene s its own MultibodyPlant + SceneGraph (`scene{s}/plant`, the corridor,
-its walls, its three s-bots, fast profile, sampled output ports), one `fleet/ctrnn`
+its walls, its three s-bots, fast profile (or fast-wheels, given as `profile`), sampled
+output ports), one `fleet/ctrnn`
 (experiment2/fleet.py) computing every robot in one compiled call, and one C++
 demultiplexer feeding the fleet's set-points to every s-bot's servos. Because every scene
 has its own plant, a trial's result does not depend on which other trials share the batch
@@ -34,7 +35,7 @@ from sbot_drake import params
 from sbot_drake.actuators.gripper import Welds
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.fitness import phototaxis, trial_fitness
-from sbot_drake.experiment2.fleet import DESIRED, CtrnnFleet, neutral_genotype
+from sbot_drake.experiment2.fleet import CtrnnFleet, neutral_genotype
 from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
 from sbot_drake.task_stream import TaskStream
 from sbot_drake.world import add_world, place_bodies, prepare_context
@@ -112,13 +113,14 @@ class _Slot:
 
 
 class BatchedCorridor:
-    """K corridor scenes in one diagram (module docstring); `run(tasks)` -> outcomes in order."""
+    """K corridor scenes in one diagram (module docstring); `run(tasks)` -> outcomes in order.
+    `profile`: fast (the evolution's, the default) or fast-wheels (its s-bots on wheels)."""
 
-    def __init__(self, scenes: int = 16, robots: int = corridor.ROBOTS):
+    def __init__(self, scenes: int = 16, robots: int = corridor.ROBOTS, profile: str = corridor.PROFILE):
         if scenes < 1:
             raise ValueError(f"scenes must be >= 1, not {scenes}")
         self.K, self.n = scenes, robots
-        scenario = corridor.corridor_scenario(robots=robots)
+        scenario = corridor.corridor_scenario(profile, robots=robots)
         builder = DiagramBuilder()
         self.worlds = []
         for s in range(scenes):
@@ -132,7 +134,8 @@ class BatchedCorridor:
             plant = world.plant
             builder.Connect(plant.get_state_output_port(), self.fleet.GetInputPort(f"scene{s}_state"))
             builder.Connect(plant.get_reaction_forces_output_port(), self.fleet.GetInputPort(f"scene{s}_reaction_forces"))
-        demux = builder.AddSystem(Demultiplexer(scenes * robots * DESIRED, DESIRED))
+        width = self.fleet.desired_size
+        demux = builder.AddSystem(Demultiplexer(scenes * robots * width, width))
         demux.set_name("fleet/setpoints")
         builder.Connect(self.fleet.GetOutputPort("desired_state"), demux.get_input_port(0))
         for s, world in enumerate(self.worlds):

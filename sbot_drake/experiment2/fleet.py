@@ -12,8 +12,10 @@ same instant as every plant's step, both reading the state at t_k):
   4. strength e_k -> e_{k+1} (Eq. 1-3) from Gamma_k, assembled at t_k and the loudspeaker;
   5. wheels N11, N12 -> [-6.5, 6.5] rad/s, zero while e_k <= epsilon; the turret motor holds
      the turret aligned unless the s-bot is connected (it grips or is gripped), then it is
-     free; the drive's set-points for the plant's velocity servos (actuators/drive.py).
-The "cycle" output port holds the whole result (a `Cycle`); "desired_state" (R x 8) feeds,
+     free; the drive's set-points for the plant's velocity servos (actuators/drive.py), or,
+     in fast-wheels, for the wheels' motors.
+The "cycle" output port holds the whole result (a `Cycle`); "desired_state" (R x 8; x 6 on
+wheels) feeds,
 through one C++ demultiplexer, every s-bot's servos (one Python port for all robots). The unrestricted update stores y, e, grips, loudspeakers and the cycle
 counters from the same (cached) `Cycle`, and the engine copies the weld requests (grips)
 into constraint status and turret locks between steps, the part Drake wants outside.
@@ -42,7 +44,8 @@ from sbot_drake.kernels.sensors import light_front_back, sound, temperature, tra
 from sbot_drake.kernels.turret import motor_setpoint
 from sbot_drake.scene import NOISE_SLICES, NOISE_WIDTH
 
-DESIRED = 8  # desired-state size of one planar s-bot: q_d, v_d of (turret, x, y, yaw)
+SERVO_DESIRED = 8  # desired-state size of one s-bot on base servos: q_d, v_d of (turret, x, y, yaw)
+WHEELS_DESIRED = 6  # ... on wheels (fast-wheels): q_d, v_d of (turret, left wheel, right wheel)
 MAX_ZONES = 4  # temperature zones per scene (Fig. 14 needs 3 boundaries)
 _LIMIT = params.WHEEL_SPEED_LIMIT
 _R, _TRACK = params.WHEEL_RADIUS, params.AXLE_TRACK
@@ -69,13 +72,16 @@ def chassis_traction(joint_force, pose, out):
 
 @kernel
 def fleet_kernel(pose, force, y, e, grips, speaker, steps, genotypes, seeds, noise_on, zones, light_xy, light_intensity,
-                 n, dt, noise, inputs, y_next, rates, e_next, grips_next, speaker_next, wheels, free, desired, gamma):
+                 n, dt, servo_drive, noise, inputs, y_next, rates, e_next, grips_next, speaker_next, wheels, free, desired,
+                 gamma):
     """One cycle for R = S n robots (module docstring). In: pose (R, 5) [x, y, chassis yaw,
     turret motor angle, free bearing angle] (m, rad); force (R, 2) the turret's pull on the
     chassis (N, chassis frame); y (R, 14); e (R,); grips (R,) int (gripped robot, global
     index, or -1); speaker (R,) bool (on during the last cycle); steps (S,) int cycle
     index; genotypes (S, 225); seeds (S,) uint64; noise_on (S,) bool; zones (S, Z, 5);
-    light_xy (S, L, 2), light_intensity (S, L). Out: everything after `dt`."""
+    light_xy (S, L, 2), light_intensity (S, L); servo_drive: desired (R, 8) holds the base
+    servos' set-points (fast), else (R, 6) the wheels' (fast-wheels). Out: everything after
+    `dt`."""
     R = pose.shape[0]
     S = steps.shape[0]
     first = np.zeros(S, dtype=np.int64)
@@ -125,10 +131,15 @@ def fleet_kernel(pose, force, y, e, grips, speaker, steps, genotypes, seeds, noi
         omega = _R * (right - left) / _TRACK
         # turret motor: hold where it is when free, else aligned, the short way (kernels/turret.py)
         desired[r, 0] = pose[r, 3] if free[r] else motor_setpoint(0.0, pose[r, 3], pose[r, 4])
-        desired[r, 1] = desired[r, 2] = desired[r, 3] = desired[r, 4] = 0.0
-        desired[r, 5] = speed * math.cos(chassis[r])
-        desired[r, 6] = speed * math.sin(chassis[r])
-        desired[r, 7] = omega
+        if servo_drive:  # q_d, v_d of (turret, x, y, yaw)
+            desired[r, 1] = desired[r, 2] = desired[r, 3] = desired[r, 4] = 0.0
+            desired[r, 5] = speed * math.cos(chassis[r])
+            desired[r, 6] = speed * math.sin(chassis[r])
+            desired[r, 7] = omega
+        else:  # q_d, v_d of (turret, left wheel, right wheel)
+            desired[r, 1] = desired[r, 2] = desired[r, 3] = 0.0
+            desired[r, 4] = left
+            desired[r, 5] = right
 
 
 @dataclass
@@ -143,7 +154,7 @@ class Cycle:
     speaker_next: np.ndarray  # (R,) bool
     wheels: np.ndarray  # (R, 2) rad/s
     free: np.ndarray  # (R,) bool: turret free
-    desired: np.ndarray  # (R, 8)
+    desired: np.ndarray  # (R, 8) base servos' set-points, or (R, 6) the wheels' (CtrnnFleet.desired_size)
     gamma: np.ndarray  # (R,) noise-free temperature
     pose: np.ndarray  # (R, 5) as read
     velocity_xy: np.ndarray  # (R, 2) m/s
@@ -160,14 +171,18 @@ class CtrnnFleet(LeafSystem):
         R = self.scenes * self.n
         self.robots = R
         world = worlds[0]
+        if not world.planar:
+            raise ValueError(f"the fleet needs s-bots on planar bases, not the {world.scenario.profile} profile's")
+        self.servo_drive = world.servo_drive
+        self.desired_size = SERVO_DESIRED if self.servo_drive else WHEELS_DESIRED  # per s-bot
         plant = world.plant
         nq = plant.num_positions()
         # Where each robot's coordinates sit in its plant's state vector [q; v] (the same
         # in every scene: the plants are built alike).
-        self._pose_index = np.array([[r.drive_joints[0].position_start(), r.drive_joints[1].position_start(),
-                                      r.drive_joints[2].position_start(), r.turret_joint.position_start(),
+        self._pose_index = np.array([[r.base_joints[0].position_start(), r.base_joints[1].position_start(),
+                                      r.base_joints[2].position_start(), r.turret_joint.position_start(),
                                       r.turret_release.position_start()] for r in world.robots], dtype=np.int64)
-        self._velocity_index = np.array([[nq + r.drive_joints[0].velocity_start(), nq + r.drive_joints[1].velocity_start()]
+        self._velocity_index = np.array([[nq + r.base_joints[0].velocity_start(), nq + r.base_joints[1].velocity_start()]
                                          for r in world.robots], dtype=np.int64)
         self._turret_joints = [int(r.turret_joint.index()) for r in world.robots]
         lights = world.arena.lights
@@ -192,7 +207,7 @@ class CtrnnFleet(LeafSystem):
         prerequisites |= {self.xd_ticket(), self.all_parameters_ticket()}
         self._cycle = self.DeclareAbstractOutputPort("cycle", lambda: AbstractValue.Make(self._empty()), self._CalcCycle,
                                                      prerequisites_of_calc=prerequisites)
-        self.DeclareVectorOutputPort("desired_state", R * DESIRED, self._CalcDesired,
+        self.DeclareVectorOutputPort("desired_state", R * self.desired_size, self._CalcDesired,
                                      prerequisites_of_calc={self._cycle.cache_entry().ticket()})
         self.DeclarePeriodicUnrestrictedUpdateEvent(params.CONTROL_PERIOD, 0.0, self._Update)
 
@@ -200,7 +215,7 @@ class CtrnnFleet(LeafSystem):
         R = self.robots
         return Cycle(np.zeros((R, NUM_INPUTS)), np.zeros((R, NEURONS)), np.zeros((R, NEURONS)), np.zeros(R),
                      np.zeros(R, np.int64), np.zeros(R, bool), np.zeros((R, 2)), np.zeros(R, bool),
-                     np.zeros((R, DESIRED)), np.zeros(R), np.zeros((R, 5)), np.zeros((R, 2)))
+                     np.zeros((R, self.desired_size)), np.zeros(R), np.zeros((R, 5)), np.zeros((R, 2)))
 
     # --- per-scene context data, set by the engine -------------------------------------
     def set_scene(self, context, s: int, genotype_flat, seed: int, noise_on: bool, zones) -> None:
@@ -260,7 +275,8 @@ class CtrnnFleet(LeafSystem):
         noise = np.empty((R, NOISE_WIDTH))
         fleet_kernel(pose, force, np.ascontiguousarray(state["y"]), state["e"], state["grips"], state["speaker"], state["steps"],
                      np.ascontiguousarray(genotypes), trials[:, 0].astype(np.uint64), trials[:, 1] > 0.5, np.ascontiguousarray(zones),
-                     self._light_xy, self._light_intensity, n, params.CONTROL_PERIOD, noise, cycle.inputs, cycle.y_next,
+                     self._light_xy, self._light_intensity, n, params.CONTROL_PERIOD, self.servo_drive, noise,
+                     cycle.inputs, cycle.y_next,
                      cycle.rates, cycle.e_next, cycle.grips_next, cycle.speaker_next, cycle.wheels, cycle.free,
                      cycle.desired, cycle.gamma)
         output.set_value(cycle)
