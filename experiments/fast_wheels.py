@@ -14,14 +14,21 @@ Printed, one s-bot, noise off, no controller (the plant's desired-state input fi
    at 0 rad/s, across the treels (sideways) and along them (forward): the chassis'
    velocity along the force when it reaches each value (m/s). The servo profiles resist
    both with the drive's slope, K_v = 33.6 N/(m/s), up to 3.88 N per world axis; 3d's
-   wheels, like treels, hold sideways by friction up to mu W.
+   wheels, like treels, hold sideways by friction up to mu W;
+3. at full speed into a wall at 45 deg to its path: how far it turns and how fast it slides
+   along the wall.
 Then the bare plant's CPU time per robot-step: K = 16 corridor scenes, each its own plant
 (the profile's world.add_world with sampled outputs, as the batched engine builds them),
 3 s-bots per scene driving slow arcs (treels 2 and 3 rad/s), no sensors or controllers;
 each profile `reps` times, interleaved, the minimum kept; the ratio is to fast's in the
-same run.
+same run. Last, the whole batched engine (plants, fleet, welds): CPU seconds per 600-cycle
+trial of `--network` on 16 fresh seeds in 16 scenes, the same way. This one depends on
+what the network does in each profile (connections and contacts cost), the bare plants'
+ratio does not.
 """
 import argparse
+import math
+import time
 
 import numpy as np
 from pydrake.multibody.math import SpatialForce
@@ -33,7 +40,10 @@ from pydrake.systems.primitives import ConstantVectorSource
 from lighter_fast_model import SCENES, plant_cost_us_per_robot_step  # experiments/, beside this script
 from sbot_drake import params
 from sbot_drake.experiment2 import corridor
-from sbot_drake.scenario import RobotSpec, Scenario
+from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.postevaluate import fresh_seeds
+from sbot_drake.scenario import RobotSpec, Scenario, parse_scenario
+from sbot_drake.trial import TrialRunner
 from sbot_drake.world import add_world, place_bodies, prepare_context
 
 PROFILES = ("fast", "fast-wheels", "3d")
@@ -91,6 +101,32 @@ def mechanics(profile: str) -> None:
                                             for f in forces) + " m/s")
 
 
+def oblique_wall(profile: str) -> str:
+    """One s-bot driving at full speed (+x) into a wall at 45 deg to its path (the wall's
+    normal at 45 deg, 0.3 m from the start), 4 s, noise off: its heading (deg) at 1, 2, 3,
+    4 s and its speed along the wall over the last second (m/s, + towards +y)."""
+    normal = math.radians(45.0)
+    centre = 0.3 * np.array([math.cos(normal), math.sin(normal)])
+    along = np.array([-math.sin(normal), math.cos(normal)])
+    a, b = centre - along, centre + along
+    text = (f"profile: {profile}\nduration: 4\nnoise: false\nwalls: [{{x0: {a[0]}, y0: {a[1]}, x1: {b[0]}, y1: {b[1]}}}]\n"
+            "robots:\n  - {x: 0, y: 0, yaw_deg: 0, controller: {schedule: [{t: 0, left: 6.5, right: 6.5}]}}\n")
+    poses = []
+
+    def on_step(runner, k):
+        plant = runner.plant
+        X = plant.EvalBodyPoseInWorld(plant.GetMyContextFromRoot(runner.context), runner.world.robots[0].chassis)
+        R = X.rotation().matrix()
+        poses.append((X.translation()[0], X.translation()[1], math.degrees(math.atan2(R[1, 0], R[0, 0]))))
+
+    TrialRunner(parse_scenario(text, "<oblique wall>")).run(on_step=on_step)
+    P = np.array(poses)  # control steps 0..40
+    slide = (P[40, :2] - P[30, :2]) @ along / 1.0
+    return (f"{profile}: into a wall at 45 deg to its path: heading at 1, 2, 3, 4 s " +
+            ", ".join(f"{P[k, 2]:+.1f}" for k in (10, 20, 30, 40)) + f" deg; along the wall {slide:+.4f} m/s "
+            "over the last second")
+
+
 def batched_plants(profile: str):
     builder = DiagramBuilder()
     scenario = corridor.corridor_scenario(profile)
@@ -115,13 +151,30 @@ def cost_us_per_robot_step(profile: str, cycles: int) -> float:
     return plant_cost_us_per_robot_step(*batched_plants(profile), cycles)
 
 
+def engine_cpu_s_per_trial(profile: str, network, seeds) -> float:
+    """CPU seconds per 600-cycle trial of the batched engine in `profile`, one trial per
+    scene (a generation's work, without the pool)."""
+    from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
+
+    BatchedCorridor(1, profile=profile).run([TrialTask(network, int(seeds[0]), cycles=5)])  # compiled kernels loaded
+    engine = BatchedCorridor(len(seeds), profile=profile)
+    tasks = [TrialTask(network, int(s)) for s in seeds]
+    cpu = time.process_time()
+    engine.run(tasks)
+    return (time.process_time() - cpu) / len(seeds)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=3)
     parser.add_argument("--cycles", type=int, default=200)
+    parser.add_argument("--network", default="experiments/ctrnn/post/run1_gen249_transfer/network.json",
+                        help="the network the engine's timing runs (default: GA run 1's generation-242 network)")
     args = parser.parse_args()
     for profile in PROFILES:
         mechanics(profile)
+    for profile in PROFILES:
+        print(oblique_wall(profile))
     timed = ("fast", "fast-wheels")
     best = {p: np.inf for p in timed}
     for rep in range(args.reps):
@@ -132,6 +185,17 @@ def main() -> None:
     for profile in timed:
         print(f"{profile}: {best[profile]:.1f} us per robot-step (min of {args.reps}), "
               f"{best[profile] / best['fast']:.2f}x fast's")
+    network, _ = load_network(args.network)
+    seeds = fresh_seeds(0, SCENES)
+    trial = {p: np.inf for p in timed}
+    for rep in range(args.reps):
+        for profile in timed:
+            cost = engine_cpu_s_per_trial(profile, network, seeds)
+            trial[profile] = min(trial[profile], cost)
+            print(f"rep {rep} {profile}: the engine, {cost:.3f} CPU s per trial", flush=True)
+    for profile in timed:
+        print(f"{profile}: the engine, {trial[profile]:.3f} CPU s per trial of {args.network}'s network (min of "
+              f"{args.reps}, {SCENES} trials in {SCENES} scenes), {trial[profile] / trial['fast']:.2f}x fast's")
 
 
 if __name__ == "__main__":

@@ -202,7 +202,8 @@ def make_prey_anchor(world: World) -> SymbolicVectorSystem:
 
 
 def _add_ground(plant):
-    """3d profile only: the floor the wheels and the prey's feet rest on. Returns its id."""
+    """3d and fast-wheels only: the floor the wheels (and in 3d the prey's feet) rest on.
+    Returns its id."""
     properties = ProximityProperties()
     AddContactMaterial(
         dissipation=params.CONTACT_DISSIPATION,

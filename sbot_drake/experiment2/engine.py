@@ -56,8 +56,9 @@ ENGINE_VERSION = 2
 #   - the planar drive resists a sideways slip no more than a forward one, where treels hold
 #     by Coulomb friction: the transfer gap to `3d` (docs/CHOICES.md, "How the planar model
 #     drives"; docs/EXPERIMENT2_NOTES.md, sections 7 and 8). The `fast-wheels` profile holds
-#     sideways as 3d does at fast's step; evolving in it would need the fleet to command
-#     wheels instead of base servos, at about 1.56x the plant's cost.
+#     sideways as 3d does at fast's step, and this engine runs it (BatchedCorridor's
+#     `profile`), at about 1.35x fast's CPU time per trial; evolve-ctrnn has no profile
+#     option yet.
 
 
 @dataclass(frozen=True)
