@@ -4,7 +4,7 @@ between `fast` and `3d`; members pulling across the swarm-bot's motion are resis
 more by 3d's wheels (Coulomb friction sideways) than by the planar servos (the drive's
 slope sideways). The second test pins that
 known gap: if it fails, the gap has changed and that note must be measured again. The
-third: fast-wheels' wheels close it, at fast's time step."""
+third: fast-wheels' wheels close most of it (not the wide fan), at fast's time step."""
 from __future__ import annotations
 
 import numpy as np
