@@ -8,7 +8,7 @@ fast-wheels keeps fast's planar base (x, y, yaw joints) and time step (0.1 s) bu
 through two wheels that reach a fixed depth into a floor, so that each carries W/2 and the
 floor's Coulomb friction (mu W = 4.85 N in all) holds the s-bot sideways, as 3d's wheels do.
 
-Printed, one s-bot, noise off, no controller (the plant's desired-state input fixed):
+Printed, one s-bot, noise off, no controller (constant treel commands through actuators/drive.py):
 1. from rest, treels at +6.5 rad/s: the speed after 1, 2, 3 control periods (m/s);
 2. a horizontal force on the chassis, ramped at 1 N/s from 0 with the treels commanded
    at 0 rad/s, across the treels (sideways) and along them (forward): the chassis'
@@ -19,7 +19,8 @@ Printed, one s-bot, noise off, no controller (the plant's desired-state input fi
    along the wall.
 Then the bare plant's CPU time per robot-step: K = 16 corridor scenes, each its own plant
 (the profile's world.add_world with sampled outputs, as the batched engine builds them),
-3 s-bots per scene driving slow arcs (treels 2 and 3 rad/s), no sensors or controllers;
+3 s-bots per scene driving slow arcs (treels 2 and 3 rad/s, through actuators/drive.py), no
+sensors or controllers;
 each profile `reps` times, interleaved, the minimum kept; the ratio is to fast's in the
 same run. Last, the whole batched engine (plants, fleet, welds): CPU seconds per 600-cycle
 trial of `--network` on 16 fresh seeds in 16 scenes, the same way. This one depends on
@@ -37,12 +38,14 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from lighter_fast_model import SCENES, plant_cost_us_per_robot_step  # experiments/, beside this script
+from lighter_fast_model import SCENES, least_of_interleaved, plant_cost_us_per_robot_step  # experiments/, beside this script
 from sbot_drake import params
+from sbot_drake.actuators.drive import add_drive
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import load_network
 from sbot_drake.experiment2.postevaluate import fresh_seeds
 from sbot_drake.scenario import RobotSpec, Scenario, parse_scenario
+from sbot_drake.signals import NUM_COMMANDS, Command
 from sbot_drake.trial import TrialRunner
 from sbot_drake.world import add_world, place_bodies, prepare_context
 
@@ -50,14 +53,15 @@ PROFILES = ("fast", "fast-wheels", "3d")
 RAMP = 1.0  # N/s
 
 
-def desired_state(world, robot, left: float, right: float) -> np.ndarray:
-    """The robot's PD actuators' desired state [q_d; v_d] (turret, then drive, as world.py
-    adds them) for treel speeds `left`, `right` (rad/s), turret aligned, chassis heading 0."""
-    if world.servo_drive:
-        v = params.WHEEL_RADIUS * (left + right) / 2  # heading 0: along world x
-        omega = params.WHEEL_RADIUS * (right - left) / params.AXLE_TRACK
-        return np.array([0.0, 0.0, 0.0, 0.0, 0.0, v, 0.0, omega])
-    return np.array([0.0, 0.0, 0.0, 0.0, left, right])
+def drive(builder, world, left: float, right: float, prefix: str = "") -> None:
+    """Every s-bot of `world` driven at treel speeds `left`, `right` (rad/s), turret aligned,
+    through the project's drive (actuators/drive.py: base servos or wheel motors); `prefix`
+    keeps the systems' names unique among several worlds."""
+    commands = np.zeros(NUM_COMMANDS)
+    commands[Command.LEFT], commands[Command.RIGHT] = left, right
+    for robot in world.robots:
+        source = builder.AddSystem(ConstantVectorSource(commands))
+        add_drive(builder, world, robot, source.get_output_port(), prefix)
 
 
 def one_sbot(profile: str, left: float, right: float, seconds: float, force=None) -> np.ndarray:
@@ -66,8 +70,7 @@ def one_sbot(profile: str, left: float, right: float, seconds: float, force=None
     builder = DiagramBuilder()
     world = add_world(builder, Scenario(profile=profile, duration=seconds, noise=False, arena="empty", robots=[RobotSpec()]))
     plant, robot = world.plant, world.robots[0]
-    source = builder.AddSystem(ConstantVectorSource(desired_state(world, robot, left, right)))
-    builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(robot.instance))
+    drive(builder, world, left, right)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
     prepare_context(world, context)
@@ -135,9 +138,7 @@ def batched_plants(profile: str):
         world = add_world(builder, scenario, sampled_outputs=True)
         world.plant.set_name(f"scene{s}/plant")
         world.scene_graph.set_name(f"scene{s}/scene_graph")
-        for robot in world.robots:
-            source = builder.AddSystem(ConstantVectorSource(desired_state(world, robot, 2.0, 3.0)))
-            builder.Connect(source.get_output_port(), world.plant.get_desired_state_input_port(robot.instance))
+        drive(builder, world, 2.0, 3.0, f"scene{s}/")
         worlds.append(world)
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
@@ -176,23 +177,15 @@ def main() -> None:
     for profile in PROFILES:
         print(oblique_wall(profile))
     timed = ("fast", "fast-wheels")
-    best = {p: np.inf for p in timed}
-    for rep in range(args.reps):
-        for profile in timed:
-            cost = cost_us_per_robot_step(profile, args.cycles)
-            best[profile] = min(best[profile], cost)
-            print(f"rep {rep} {profile}: {cost:.1f} us per robot-step", flush=True)
+    best = least_of_interleaved(timed, args.reps, lambda p: cost_us_per_robot_step(p, args.cycles),
+                                lambda p, cost: f"{p}: {cost:.1f} us per robot-step")
     for profile in timed:
         print(f"{profile}: {best[profile]:.1f} us per robot-step (min of {args.reps}), "
               f"{best[profile] / best['fast']:.2f}x fast's")
     network, _ = load_network(args.network)
     seeds = fresh_seeds(0, SCENES)
-    trial = {p: np.inf for p in timed}
-    for rep in range(args.reps):
-        for profile in timed:
-            cost = engine_cpu_s_per_trial(profile, network, seeds)
-            trial[profile] = min(trial[profile], cost)
-            print(f"rep {rep} {profile}: the engine, {cost:.3f} CPU s per trial", flush=True)
+    trial = least_of_interleaved(timed, args.reps, lambda p: engine_cpu_s_per_trial(p, network, seeds),
+                                 lambda p, cost: f"{p}: the engine, {cost:.3f} CPU s per trial")
     for profile in timed:
         print(f"{profile}: the engine, {trial[profile]:.3f} CPU s per trial of {args.network}'s network (min of "
               f"{args.reps}, {SCENES} trials in {SCENES} scenes), {trial[profile] / trial['fast']:.2f}x fast's")

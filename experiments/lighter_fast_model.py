@@ -115,17 +115,26 @@ def plant_cost_us_per_robot_step(diagram, context, cycles: int) -> float:
     return (time.process_time() - cpu) / (cycles * SCENES * corridor.ROBOTS) * 1e6
 
 
+def least_of_interleaved(keys, reps: int, measure, describe) -> dict:
+    """{key: the least of `reps` measurements}, each round measuring every key in turn (the
+    machines are noisy: interleaving spreads the noise, the minimum drops it); prints
+    "rep R " + describe(key, value) for every measurement."""
+    best = {key: np.inf for key in keys}
+    for rep in range(reps):
+        for key in keys:
+            value = measure(key)
+            best[key] = min(best[key], value)
+            print(f"rep {rep} {describe(key, value)}", flush=True)
+    return best
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--reps", type=int, default=3)
     parser.add_argument("--cycles", type=int, default=200)
     args = parser.parse_args()
-    best = {v: np.inf for v in FIXED}
-    for rep in range(args.reps):
-        for v in FIXED:
-            cost = cost_us_per_robot_step(v, args.cycles)
-            best[v] = min(best[v], cost)
-            print(f"rep {rep} v{v}: {cost:.1f} us per robot-step", flush=True)
+    best = least_of_interleaved(FIXED, args.reps, lambda v: cost_us_per_robot_step(v, args.cycles),
+                                lambda v, cost: f"v{v}: {cost:.1f} us per robot-step")
     for v in FIXED:
         trial_s = 0.1 / (best[v] * corridor.ROBOTS * 1e-6)
         print(f"v{v}: {best[v]:.1f} us per robot-step (min of {args.reps}), {best[v] / best[0]:.2f}x v0's; "

@@ -57,7 +57,7 @@ ENGINE_VERSION = 2
 #     by Coulomb friction: the transfer gap to `3d` (docs/CHOICES.md, "How the planar model
 #     drives"; docs/EXPERIMENT2_NOTES.md, sections 7 and 8). The `fast-wheels` profile holds
 #     sideways as 3d does at fast's step, and this engine runs it (BatchedCorridor's
-#     `profile`), at about 1.35x fast's CPU time per trial; evolve-ctrnn has no profile
+#     `profile`), at about 1.4x fast's CPU time per trial; evolve-ctrnn has no profile
 #     option yet.
 
 
