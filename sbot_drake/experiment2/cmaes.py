@@ -6,7 +6,8 @@ the genotype's integers are (experiment2/genotype.py), without the 8-bit quantis
     w = -6 + 12 x,  tau = 10^(-1 + 2 x) s,  beta = -2 + 4 x,  g = 1 + 12 x.
 Start: the centre of the box, step size SIGMA0 = 0.25 (a quarter of each range). Population
 100 (the GA's), so each generation costs the same 100 x 5 trials, seeded as the GA's from
-(run seed, generation); 1000 generations. cma minimises: it is told -F.
+(run seed, generation), in the run's profile (`--profile`, as the GA's); 1000 generations.
+cma minimises: it is told -F.
 
 A run folder holds run.json, checkpoint.pkl (the cma state and numpy's global random state
 cma samples from, pickled, written atomically after every generation), fitness.csv,
@@ -32,7 +33,8 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import make_evaluator
-from sbot_drake.experiment2.evolve import EvolutionSettings, append_generation_row, log_divergence, start_generations_csv, write_run_file
+from sbot_drake.experiment2.evolve import (EvolutionSettings, append_generation_row, log_divergence, profile_note,
+                                           saved_setting, start_generations_csv, write_run_file)
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -51,7 +53,7 @@ def to_network(x) -> np.ndarray:
     return flat
 
 
-_DEFINING = ("seed", "population", "trials", "cycles")  # the GA's settings; `parents` unused here
+_DEFINING = ("seed", "population", "trials", "cycles", "profile")  # the GA's settings; `parents` unused here
 
 
 def save_parameters(path: Path, parameters, provenance: dict) -> None:
@@ -78,9 +80,12 @@ def _load_state(path: Path, settings: EvolutionSettings) -> dict:
             raise ValueError("not a CMA-ES checkpoint")
     except (OSError, pickle.UnpicklingError, EOFError, ValueError, AttributeError, ImportError) as error:
         raise CheckpointError(f"{path}: cannot read the CMA-ES checkpoint ({error})") from None
-    different = [k for k in _DEFINING if state["settings"].get(k) != getattr(settings, k)]
-    if different or state.get("engine_version") != ENGINE_VERSION:
-        raise CheckpointError(f"{path}: made with other settings ({', '.join(different) or 'engine version'}); cannot resume")
+    different = [f"{k}: run has {saved_setting(state['settings'], k)!r}, asked {getattr(settings, k)!r}"
+                 for k in _DEFINING if saved_setting(state["settings"], k) != getattr(settings, k)]
+    if state.get("engine_version") != ENGINE_VERSION:
+        different.append(f"engine_version: run made with {state.get('engine_version')!r}, this code is {ENGINE_VERSION}")
+    if different:
+        raise CheckpointError(f"{path}: cannot resume with other settings ({'; '.join(different)})")
     return state
 
 
@@ -155,10 +160,10 @@ def _write_outputs(out: Path, state: dict, settings: EvolutionSettings, command:
         writer.writerow([int(row[0])] + [f"{v:.6f}" for v in row[1:]])
     atomic_write_text(out / "fitness.csv", buffer.getvalue())
     plot_fig12(SimpleNamespace(generation=history["generation"], best=history["best"], mean=history["mean"]),
-               out / "fitness.png", title=f"Experiment 2, CMA-ES run {settings.seed}")
+               out / "fitness.png", title=f"Experiment 2, CMA-ES run {settings.seed}{profile_note(settings)}")
     best = state["best"]
     provenance = {"method": "cmaes", "run_seed": settings.seed, "generation": best["generation"], "fitness": best["fitness"],
-                  "generations_run": len(history["generation"]), **asdict(settings), "profile": "fast",
+                  "generations_run": len(history["generation"]), **asdict(settings),
                   "engine_version": ENGINE_VERSION, "command": command}
     save_parameters(out / "best_parameters.json", to_network(best["x"]), provenance)
     return provenance

@@ -3,10 +3,12 @@
     sbot-drake evolve-ctrnn --seed N [--generations 1000] [--backend serial|process|ray]
                             [--workers K] [--scenes S] [--address HOST:PORT] --out DIR
                             [--resume] [--runs R] [--population 100 --parents 20
-                            --trials 5 --cycles 600]
+                            --trials 5 --cycles 600] [--method ga|cmaes]
+                            [--profile fast|fast-wheels] [--time-limit S]
 
     sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N [--rank fitness|success]]
                                   [--profiles fast,planar,fast-wheels,3d] [--workers K] [--no-replays] [--force]
+    (--profiles: by default the profile the network was evolved in)
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
 
@@ -28,6 +30,7 @@ from sbot_drake.stopping import evolution_stopped, exit_status
 
 def _evolve_ctrnn(args) -> int:
     from sbot_drake.parallel import BACKENDS
+    from sbot_drake.experiment2.corridor import EVOLUTION_PROFILES
     from sbot_drake.experiment2.evolve import METHODS, Deadline, EvolutionSettings, TimeLimitReached, evolve_many, evolve_one
     from sbot_drake.scenario import check_seed
 
@@ -38,6 +41,9 @@ def _evolve_ctrnn(args) -> int:
         raise OptionError(f"--backend: unknown backend {args.backend!r}; choose one of {', '.join(BACKENDS)}")
     if args.method not in METHODS:
         raise OptionError(f"--method: unknown method {args.method!r}; choose one of {', '.join(METHODS)}")
+    if args.profile not in EVOLUTION_PROFILES:
+        raise OptionError(f"--profile: {args.profile!r} is not a profile evolution runs in; choose one of "
+                          f"{', '.join(EVOLUTION_PROFILES)}")
     if args.method == "ga" and args.population % args.parents:
         raise OptionError(f"--population ({args.population}) must be a multiple of --parents ({args.parents})")
     if args.time_limit is not None and args.time_limit < 0:
@@ -46,12 +52,14 @@ def _evolve_ctrnn(args) -> int:
     if out.exists() and not out.is_dir():
         raise OptionError(f"--out: {out} exists and is not a folder")
     settings = EvolutionSettings(seed=args.seed, generations=args.generations, population=args.population,
-                                 parents=args.parents if args.method == "ga" else 1, trials=args.trials, cycles=args.cycles)
+                                 parents=args.parents if args.method == "ga" else 1, trials=args.trials, cycles=args.cycles,
+                                 profile=args.profile)
     options = dict(backend=args.backend, workers=args.workers, scenes=args.scenes, address=args.address,
                    resume=args.resume, command=args.command_line, log=lambda line, **_: print(line, file=sys.stderr, flush=True),
                    method=args.method, deadline=Deadline(args.time_limit))
     print(f"Experiment 2 evolution ({args.method}): seed {args.seed}{f'..{args.seed + args.runs - 1}' if args.runs > 1 else ''}, "
-          f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles, "
+          f"{args.generations} generations of {args.population} genotypes x {args.trials} trials x {args.cycles} cycles "
+          f"in {args.profile}, "
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
     try:
         if args.runs > 1:
@@ -92,6 +100,10 @@ def add_commands(commands) -> None:
     evolve.add_argument("--method", default="ga", metavar="NAME",
                         help="ga (default: the paper's GA on 1800 bits) or cmaes (CMA-ES on the 225 real parameters, "
                         "same population, trials and seeds; --parents unused)")
+    evolve.add_argument("--profile", default="fast", metavar="NAME",
+                        help="the physics the run evolves in: fast (default; the paper reproduction's runs) or "
+                        "fast-wheels (s-bots that grip sideways as treels do, at fast's step and about 1.4x its cost); "
+                        "a run resumes only in its own profile")
     evolve.set_defaults(handler=_evolve_ctrnn)
     add_postevaluate_command(commands)
 
@@ -103,9 +115,9 @@ def _postevaluate(args) -> int:
     check_seed(args.seed, "--seed")
     _positive("--trials", args.trials)
     _positive("--workers", args.workers)
-    profiles = [p for p in args.profiles.split(",") if p]
-    unknown = [p for p in profiles if p not in PROFILES]
-    if unknown or not profiles:
+    profiles = None if args.profiles is None else [p for p in args.profiles.split(",") if p]
+    unknown = [p for p in profiles or () if p not in PROFILES]
+    if unknown or profiles == []:
         raise OptionError(f"--profiles: unknown profile(s) {unknown}; choose from {', '.join(PROFILES)}")
     if not Path(args.genotype).exists():
         raise OptionError(f"GENOTYPE: {args.genotype} does not exist")
@@ -142,11 +154,13 @@ def add_postevaluate_command(commands) -> None:
     post.add_argument("--out", required=True, metavar="DIR")
     post.add_argument("--trials", type=int, default=100, metavar="N", help="fresh trials per profile (default 100)")
     post.add_argument("--seed", type=int, default=0, metavar="N", help="seed of the fresh trials (default 0)")
-    post.add_argument("--profiles", default="fast", metavar="LIST",
-                      help="comma-separated profiles for the fresh trials: fast (default), planar, fast-wheels, "
-                           "3d (transfer)")
+    post.add_argument("--profiles", default=None, metavar="LIST",
+                      help="comma-separated profiles for the fresh trials: fast, planar, fast-wheels, 3d; default: "
+                           "the one the network was evolved in (fast, or its run's --profile); the others are "
+                           "transfer")
     post.add_argument("--workers", type=int, default=1, metavar="K",
-                      help="processes for the trials outside fast (default 1; results do not depend on it)")
+                      help="processes for the trials on the cluster, in the profiles other than the network's "
+                           "own (default 1; results do not depend on it)")
     post.add_argument("--select", type=int, default=0, metavar="N",
                       help="with a run folder: post-evaluate the best of its best-ever network and latest elites "
                       "on N fresh screening trials each (experiment2/selection.py; the table in selection.csv) "

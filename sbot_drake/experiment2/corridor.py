@@ -25,7 +25,12 @@ ROBOTS = 3  # [paper] s-bots per trial
 CYCLES = 600  # [paper] 60 s of 0.1 s cycles per trial
 X_GAMMA_RANGE = (1.5, 2.5)  # m [choice]
 START_AREA = (0.1, 0.6, 0.1, 0.9)  # m [choice] x_min, x_max, y_min, y_max
-PROFILE = "fast"  # evolution runs in the fast profile (dt = 0.1 s)
+PROFILE = "fast"  # evolution runs in the fast profile (dt = 0.1 s) unless told otherwise
+# The profiles an evolution can run in (`evolve-ctrnn --profile`): those the batched engine
+# builds, both at fast's 0.1 s step; fast-wheels grips sideways as treels do (docs/CHOICES.md,
+# "How the planar model drives"). A run, its screening, its post-evaluation's own trials and
+# Fig. 13-15 and its verdict are all in the profile it was evolved in (`network_profile`).
+EVOLUTION_PROFILES = ("fast", "fast-wheels")
 X_M = corridor_arena().lights[0].x  # m: the light bulbs' x
 
 
@@ -62,3 +67,14 @@ def draw_trial(seed: int, robots: int = ROBOTS) -> TrialSetup:
 def zone_specs(zones) -> list[ZoneSpec]:
     """(x_from, x_to, temperature) areas as scenario zones spanning the corridor's width."""
     return [ZoneSpec(x_min=a, x_max=b, y_min=0.0, y_max=params.CORRIDOR_WIDTH, temperature=int(t)) for a, b, t in zones]
+
+
+def network_profile(provenance: dict) -> str:
+    """The profile a network was evolved in, from its provenance (a genotype's, parameters
+    file's or run's settings): "profile", or `fast` for files written before runs had one
+    (every run until 2026-12-18 evolved in fast). ValueError for a profile no evolution runs in."""
+    profile = (provenance or {}).get("profile", PROFILE)
+    if profile not in EVOLUTION_PROFILES:
+        raise ValueError(f"profile {profile!r}: no evolution runs in it; the evolution profiles are "
+                         f"{', '.join(EVOLUTION_PROFILES)}")
+    return profile

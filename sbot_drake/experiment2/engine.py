@@ -57,8 +57,8 @@ ENGINE_VERSION = 2
 #     by Coulomb friction: the transfer gap to `3d` (docs/CHOICES.md, "How the planar model
 #     drives"; docs/EXPERIMENT2_NOTES.md, sections 7 and 8). The `fast-wheels` profile holds
 #     sideways as 3d does at fast's step, and this engine runs it (BatchedCorridor's
-#     `profile`), at about 1.4x fast's CPU time per trial; evolve-ctrnn has no profile
-#     option yet.
+#     `profile`), at about 1.4x fast's CPU time per trial; `evolve-ctrnn --profile
+#     fast-wheels` evolves in it (a line of runs of its own; fast's runs keep their meaning).
 
 
 @dataclass(frozen=True)
@@ -120,6 +120,8 @@ class BatchedCorridor:
     def __init__(self, scenes: int = 16, robots: int = corridor.ROBOTS, profile: str = corridor.PROFILE):
         if scenes < 1:
             raise ValueError(f"scenes must be >= 1, not {scenes}")
+        if profile not in corridor.EVOLUTION_PROFILES:
+            raise ValueError(f"profile {profile!r}: the batched engine runs {', '.join(corridor.EVOLUTION_PROFILES)}")
         self.K, self.n = scenes, robots
         scenario = corridor.corridor_scenario(profile, robots=robots)
         builder = DiagramBuilder()

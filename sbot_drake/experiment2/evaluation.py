@@ -5,7 +5,7 @@
 Every genotype of a generation meets the same `trials` trials, seeded by
 `evolution.trial_seeds(run_seed, generation, trials)`; a genotype's fitness is the mean of
 its trials' F_theta (Eq. 4), a diverged trial counting 0. The trials run in the batched
-engine (experiment2/engine.py), where a trial's result does not depend on its batch or
+engine (experiment2/engine.py) of the run's profile (`fast` or `fast-wheels`), where a trial's result does not depend on its batch or
 slot, so every backend and any number of workers give the same numbers (tested):
 
 - `serial`: one engine in this process: the reference.
@@ -35,12 +35,14 @@ CHUNKS_PER_WORKER = 4
 @dataclass(frozen=True)
 class EvaluationSettings:
     """How a genotype is evaluated: `trials` trials of `cycles` cycles (0.1 s each), seeds
-    from `run_seed` and the generation; `scenes` per engine (does not change results)."""
+    from `run_seed` and the generation, in `profile` (corridor.EVOLUTION_PROFILES); `scenes`
+    per engine (does not change results)."""
 
     run_seed: int = 0
     trials: int = 5
     cycles: int = corridor.CYCLES
     scenes: int = DEFAULT_SCENES
+    profile: str = corridor.PROFILE
 
 
 @dataclass
@@ -110,12 +112,13 @@ class Evaluator:
 
 
 class BatchWorker:
-    """A worker of the pool: one batched engine, built once; task: a list of TrialTasks."""
+    """A worker of the pool: one batched engine of `scenes` scenes in `profile`, built once;
+    task: a list of TrialTasks."""
 
-    def __init__(self, scenes: int):
+    def __init__(self, scenes: int, profile: str = corridor.PROFILE):
         from sbot_drake.experiment2.engine import BatchedCorridor
 
-        self.engine = BatchedCorridor(scenes)
+        self.engine = BatchedCorridor(scenes, profile=profile)
 
     def __call__(self, tasks):
         return self.engine.run(tasks)
@@ -128,7 +131,7 @@ class PoolEvaluator(Evaluator):
     def __init__(self, settings: EvaluationSettings, backend: str = "process", workers: int = 2,
                  address: str | None = None):
         super().__init__(settings)
-        self.pool = WorkerPool(BatchWorker, workers, (settings.scenes,), backend=backend, address=address)
+        self.pool = WorkerPool(BatchWorker, workers, (settings.scenes, settings.profile), backend=backend, address=address)
 
     @property
     def restarts(self) -> int:

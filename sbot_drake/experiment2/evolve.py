@@ -4,7 +4,9 @@ The project's generational GA (sbot_drake.evolution.ga) with the paper's setting
 default: 100 random genotypes of 1800 bits; each generation the best 20 are copied once
 (elitism) and each makes 4 mutants with 5% bit flips; no recombination; 1000 generations;
 each genotype's clones drive the three s-bots of 5 trials of 600 cycles whose seeds derive
-from (run seed, generation). A run lives in one folder:
+from (run seed, generation), in the profile the run is given (`--profile`: `fast`, the
+default and the paper reproduction's, or `fast-wheels`, s-bots that grip sideways as treels
+do; corridor.EVOLUTION_PROFILES). A run lives in one folder:
 
     run.json          the settings (checked on --resume) and every command line that worked on it
     checkpoint.json   the GA's state after the last finished generation (atomic writes)
@@ -28,6 +30,7 @@ from pathlib import Path
 from sbot_drake.evolution import GAConfig, GeneticAlgorithm, save_genotype
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_text, load_checkpoint
 from sbot_drake.evolution.history import read_fitness_csv, write_fitness_csv
+from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import EvaluationSettings, make_evaluator
 from sbot_drake.experiment2.figures import plot_fig12
@@ -61,16 +64,35 @@ class EvolutionSettings:
     parents: int = 20
     trials: int = 5
     cycles: int = 600
+    profile: str = corridor.PROFILE  # the physics the run evolves in (corridor.EVOLUTION_PROFILES)
 
     def ga_config(self) -> GAConfig:
         return GAConfig.elitist(self.population, self.parents, self.generations, self.seed)
 
     def evaluation(self, scenes: int) -> EvaluationSettings:
-        return EvaluationSettings(run_seed=self.seed, trials=self.trials, cycles=self.cycles, scenes=scenes)
+        return EvaluationSettings(run_seed=self.seed, trials=self.trials, cycles=self.cycles, scenes=scenes,
+                                  profile=self.profile)
 
 
 # Settings that define a run's results; `generations` may grow on --resume (an extension).
-_DEFINING = ("seed", "population", "parents", "trials", "cycles")
+_DEFINING = ("seed", "population", "parents", "trials", "cycles", "profile")
+
+
+def saved_setting(saved: dict, key: str):
+    """A defining setting as a run's file holds it; a run file written before runs had a
+    profile (until 2026-12-18) is a `fast` run."""
+    return saved.get(key, corridor.PROFILE if key == "profile" else None)
+
+
+def run_profile(run_folder) -> str:
+    """The profile the run in `run_folder` evolves in (its run.json; `fast` for a run file
+    written before runs had one); CheckpointError naming the file if it cannot be read."""
+    path = Path(run_folder) / "run.json"
+    try:
+        profile = saved_setting(json.loads(path.read_text())["settings"], "profile")
+        return corridor.network_profile({"profile": profile})
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise CheckpointError(f"{path}: cannot read the run's profile ({error})") from None
 
 
 def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> None:
@@ -85,7 +107,8 @@ def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> Non
         saved = json.loads(path.read_text())["settings"]
     except (ValueError, KeyError, TypeError) as error:
         raise CheckpointError(f"{path}: not a run file ({error})") from None
-    different = [f"{k}: run has {saved.get(k)!r}, asked {getattr(settings, k)!r}" for k in _DEFINING if saved.get(k) != getattr(settings, k)]
+    different = [f"{k}: run has {saved_setting(saved, k)!r}, asked {getattr(settings, k)!r}" for k in _DEFINING
+                 if saved_setting(saved, k) != getattr(settings, k)]
     engine = json.loads(path.read_text()).get("engine_version")
     if engine != ENGINE_VERSION:
         different.append(f"engine_version: run made with {engine!r}, this code is {ENGINE_VERSION} (results would differ)")
@@ -193,12 +216,17 @@ def _save_best(out: Path, settings: EvolutionSettings, command: str) -> dict:
     """After a generation: fitness.csv, Fig. 12 and best_genotype.json from the checkpoint."""
     history = load_checkpoint(out / "checkpoint.json", settings.ga_config(), ENCODING).history
     write_fitness_csv(history, out / "fitness.csv")
-    plot_fig12(history, out / "fitness.png", title=f"Experiment 2, run {settings.seed}")
+    plot_fig12(history, out / "fitness.png", title=f"Experiment 2, run {settings.seed}{profile_note(settings)}")
     provenance = {"run_seed": settings.seed, "generation": history.best_generation, "fitness": history.best_fitness,
-                  "generations_run": history.num_generations, **asdict(settings), "profile": "fast",
+                  "generations_run": history.num_generations, **asdict(settings),
                   "engine_version": ENGINE_VERSION, "command": command}
     save_genotype(out / "best_genotype.json", ENCODING, history.best_genotype, provenance)
     return provenance
+
+
+def profile_note(settings: EvolutionSettings) -> str:
+    """' (in PROFILE)' for a run outside fast, for titles; '' for fast's."""
+    return "" if settings.profile == corridor.PROFILE else f" (in {settings.profile})"
 
 
 METHODS = ("ga", "cmaes")

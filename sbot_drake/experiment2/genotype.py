@@ -76,8 +76,11 @@ def load_network(path) -> tuple[np.ndarray, dict]:
         for name in ("best_genotype.json", "best_parameters.json"):
             if (path / name).exists():
                 return load_network(path / name)
+        from sbot_drake.experiment2.evolve import run_profile
+
         state = load_checkpoint(path / "checkpoint.json")
-        return decode_genotype(state.history.best_genotype).flat(), {"run": str(path), "generation": state.history.best_generation}
+        return decode_genotype(state.history.best_genotype).flat(), {"run": str(path), "generation": state.history.best_generation,
+                                                                     "profile": run_profile(path)}
     if path.is_file() and PARAMETERS_FORMAT in path.read_text(errors="replace")[:200]:
         return load_parameters_file(path)
     record = load_genotype(path, ENCODING)

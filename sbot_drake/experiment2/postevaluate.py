@@ -12,15 +12,19 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
     fig15.png           (c) the corridor of Fig. 14 (high, low, high, low areas), 1250
                         cycles: distance to the bulbs and strength per s-bot, entries into
                         low (empty) and high (filled) areas marked, and whether it disassembles
-    fig15_trials.csv    (c) the same corridor on the first FIG15_TRIALS fresh seeds (fast,
-                        batched engine): per trial, whether the s-bots reached the second
+    fig15_trials.csv    (c) the same corridor on the first FIG15_TRIALS fresh seeds (the
+                        network's own profile, batched engine): per trial, whether the s-bots reached the second
                         high area connected (else disassembly is not tested) and whether a
                         connection was released there, and whether all came apart
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
     network.json        the 225 parameters evaluated (report-ctrnn compares it with the run's best;
                         the replays' scenarios read it)
-(a) runs in the batched engine for `fast` (the evolution's profile) and in the per-s-bot
-cluster for `planar` and `3d` (transfer, Sec. 8 of the issue); (b)-(d) in the cluster, fast.
+The network's own profile is the one it was evolved in (its provenance's "profile":
+`fast`, or `fast-wheels` for a run of `evolve-ctrnn --profile fast-wheels`;
+corridor.network_profile). (a) runs in the batched engine for that profile, as the evolution
+did, and by default only there; every other profile given (`--profiles`: transfer, Sec. 8 of
+the issue) runs on the per-s-bot cluster. (b)-(d) and fig15_trials.csv are in the network's
+own profile: (b), (c) and the replays on the cluster, fig15_trials.csv in the batched engine.
 Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
 """
 from __future__ import annotations
@@ -76,16 +80,19 @@ class ClusterTrials:
 
 
 def fresh_trials(parameters, seeds, profile: str, scenes: int = 16, log=print, workers: int = 1,
-                 cycles: int = corridor.CYCLES, zones=None):
+                 cycles: int = corridor.CYCLES, zones=None, engine: bool | None = None):
     """Outcomes (with traces) of fresh trials of `cycles` cycles in `profile` (zones: None for
-    each seed's corridor, or [(x_from, x_to, T)]): `fast` in the batched engine (one process),
-    `planar` and `3d` on the cluster, over `workers` processes (the outcomes do not depend on
-    their number: each trial carries its seed)."""
-    if profile == corridor.PROFILE:
+    each seed's corridor, or [(x_from, x_to, T)]): with `engine`, in the batched engine (one
+    process; `fast` or `fast-wheels`), else on the cluster, over `workers` processes (the
+    outcomes do not depend on their number: each trial carries its seed). `engine` None:
+    the engine for `fast`, the cluster for the others (a fast network's transfer trials)."""
+    if engine is None:
+        engine = profile == corridor.PROFILE
+    if engine:
         from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
 
-        engine = BatchedCorridor(min(scenes, len(seeds)))
-        return engine.run([TrialTask(parameters, s, cycles=cycles, zones=zones, record=True) for s in seeds])
+        batched = BatchedCorridor(min(scenes, len(seeds)), profile=profile)
+        return batched.run([TrialTask(parameters, s, cycles=cycles, zones=zones, record=True) for s in seeds])
     from sbot_drake.parallel import WorkerPool
 
     def progress(done, total):
@@ -218,13 +225,14 @@ def _write_fig15_trials(outcomes, events, path: Path) -> None:
                              " ".join(f"{v:.3f}" for v in o.x_f), o.status, o.failure])
 
 
-def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=("fast",), replays: bool = True,
+def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=None, replays: bool = True,
                  log=print, command: str = "", workers: int = 1, select: int = 0, rank: str = "fitness") -> dict:
     """Post-evaluate `genotype` (a genotype or parameters file, or a run folder: its best
     ever) into `out_dir`. With `select` > 0 and a run folder, the network is the one
     experiment2/selection.py chooses on `select` screening trials per candidate (the table
     in selection.csv), ranked by `rank` (selection.RANKINGS); the fresh trials are drawn
-    independently of those."""
+    independently of those. `profiles`: those of the fresh trials (a); None, the network's
+    own (module docstring)."""
     out = Path(out_dir)
     started = time.perf_counter()
     selection = None
@@ -243,12 +251,19 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         selection = {"trials": select, "candidates": len(rows), "chosen": pick.label, "rank": rank}
     else:
         parameters, provenance = load_network(genotype)
-        out.mkdir(parents=True, exist_ok=True)
+    try:
+        home = corridor.network_profile(provenance)
+    except ValueError as error:
+        raise GenotypeError(f"{genotype}: {error}") from None
+    out.mkdir(parents=True, exist_ok=True)  # only once the network is read: a bad input leaves no folder
+    profiles = [home] if profiles is None else list(profiles)
     seeds = fresh_seeds(seed, trials)
     from sbot_drake.experiment2.engine import ENGINE_VERSION
 
     results = {"genotype": str(genotype), "provenance": provenance, "seed": seed, "command": command,
                "engine_version": ENGINE_VERSION, "profiles": {}}
+    if home != corridor.PROFILE:
+        results["evolved_in"] = home  # absent: fast (report-ctrnn reads it as such)
     if selection is not None:
         results["selection"] = selection
     if "3d" in profiles:
@@ -257,18 +272,20 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         results["model_3d_version"] = params.MODEL_3D_VERSION
     for profile in profiles:
         log(f"(a) {trials} fresh trials in {profile}")
-        outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers)
+        outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers, engine=profile == home)
         results["profiles"][profile] = summarise(outcomes)
         _write_trials(outcomes, out / f"trials_{profile}.csv")
     from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
 
-    cluster = ClusterCorridor(corridor.PROFILE)
+    cluster = ClusterCorridor(home)
     log(f"(b) Fig. 13: {FIG13_CYCLES} cycles")
     fig13_seed = seeds[0]
     b = cluster.run(parameters, fig13_seed, cycles=FIG13_CYCLES)
     origin = f"generation {provenance['generation']}" if "generation" in provenance else "given network"
     if "generation" in str(provenance.get("candidate", "")):
         origin = provenance["candidate"]  # e.g. "elite 3 of generation 150"
+    if home != corridor.PROFILE:
+        origin += f", evolved and run in {home}"
     _plot_traces(b, out / "fig13.png", f"Fig. 13 ({origin}): trial seed {fig13_seed}, x_Gamma {b.x_gamma:.2f} m", False)
     results["fig13"] = {"seed": fig13_seed, "x_gamma": b.x_gamma, "phases": phases(b.trace), "c_end": b.c}
     log(f"(c) Fig. 15: {FIG15_CYCLES} cycles, zones {FIG14_ZONES}")
@@ -276,12 +293,12 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
     _plot_traces(c, out / "fig15.png", f"Fig. 15 ({origin}): high, low, high, low areas", True)
     events = disassembly(c.trace, FIG14_ZONES)
     fig15_seeds = seeds[:FIG15_TRIALS]
-    log(f"(c) Fig. 14's corridor on {len(fig15_seeds)} fresh seeds ({corridor.PROFILE})")
-    many = fresh_trials(parameters, fig15_seeds, corridor.PROFILE, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES)
+    log(f"(c) Fig. 14's corridor on {len(fig15_seeds)} fresh seeds ({home})")
+    many = fresh_trials(parameters, fig15_seeds, home, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES, engine=True)
     many_events = [disassembly(o.trace, FIG14_ZONES) for o in many]
     _write_fig15_trials(many, many_events, out / "fig15_trials.csv")
     results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, **events, "c_end": c.c,
-                        "trials": {"profile": corridor.PROFILE, "n": len(many),
+                        "trials": {"profile": home, "n": len(many),
                                    "reached": sum(e["reached"] for e in many_events),
                                    "disassembled": sum(e["disassembles"] for e in many_events),
                                    "all_free": sum(e["all_free"] for e in many_events),
@@ -296,7 +313,7 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=(
         log("(d) replays")
         for name, cycles, zones in (("fig13", FIG13_CYCLES, corridor.draw_trial(fig13_seed).zones()),
                                     ("fig15", FIG15_CYCLES, FIG14_ZONES)):
-            scenario = cluster_scenario(corridor.PROFILE, str(genotype_file), zones, cycles, fig13_seed)
+            scenario = cluster_scenario(home, str(genotype_file), zones, cycles, fig13_seed)
             write_replay(scenario, out / f"replay_{name}.html", seed=fig13_seed, title=f"Experiment 2, {name}")
     results["wall_s"] = round(time.perf_counter() - started, 1)
     (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")

@@ -13,11 +13,13 @@ simulated here:
   archived run's re-evaluated with today's engine) is listed on its own, and so is one
   whose network the screening chose by another ranking than the verdicts'
   (`--rank success`; selection.VERDICT_RANK). A post-evaluation of a run's network without
-  `fast` trials (`--profiles 3d`, e.g. measured again after a change of the 3d model) adds
-  rows to the transfer table and takes no part in the verdict. 3d rows name the version of the
+  trials in the run's own profile (`--profiles 3d`, e.g. measured again after a change of
+  the 3d model) adds rows to the transfer table and takes no part in the verdict. 3d rows name the version of the
   3d model they ran (params.MODEL_3D_VERSION).
 
-A run counts as successful when its post-evaluation in `fast` on at least
+Each run is judged in the profile it was evolved in (run.json's settings; `fast` for runs
+from before `evolve-ctrnn --profile`, and for the paper reproduction's): the "own" profile
+below. A run counts as successful when its post-evaluation in its own profile on at least
 `MIN_SUCCESS_TRIALS` fresh trials ends fully assembled beyond x_Gamma in at least
 `postevaluate.SUCCESS_RATE` of them (README, "When a run counts as successful"); one
 evaluated on fewer trials is reported as provisional, and an unevaluated one as such. A
@@ -27,7 +29,10 @@ planned generations (`generations_run` in its provenance; a post-evaluation from
 or a run still going, is "unsuccessful so far" and not counted among the decided runs).
 Of a run's post-evaluations the report joins the one made latest in the run (most
 generations run), then of the latest network. A run folder stopped during its generation 0
-(run.json, no finished generation in fitness.csv) is listed as started.
+(run.json, no finished generation in fitness.csv) is listed as started. The paper-vs-ours
+table and Fig. 12's examples are of runs in `fast` (the reproduction's; the others are
+listed in the runs table, counted per method and profile, and Fig. 12 shows them only when
+no `fast` run has the verdict); GA and CMA-ES are compared between runs of one seed and profile.
 
 `sbot-drake report-ctrnn RUNS_DIR... --post DIR --out DIR` writes `report.json`,
 `report.md`, `fig12_runs.png` (best fitness per generation of every run) and Fig. 12 of a
@@ -50,6 +55,7 @@ from sbot_drake.experiment2.phases import PHASES
 from sbot_drake.experiment2.postevaluate import SUCCESS_RATE
 from sbot_drake.experiment2.selection import RANK_NAMES, VERDICT_RANK
 
+REPRODUCTION_PROFILE = "fast"  # the paper reproduction's runs (paper vs ours; corridor.PROFILE)
 MIN_SUCCESS_TRIALS = 100  # fresh trials a success verdict needs (the README's definition)
 UNSUCCESSFUL_SO_FAR = "unsuccessful so far"  # below the rule, post-evaluated before the run's last generation
 PAPER = {  # Sec. 5.2 and Fig. 12-15 of the paper
@@ -81,6 +87,7 @@ class RunSummary:
     last_mean: float
     post: dict | None = None  # the post-evaluation of its best genotype, when there is one
     verdict: str = "not post-evaluated"
+    profile: str = REPRODUCTION_PROFILE  # the physics it evolved in: its verdict is made in it
 
 
 @dataclass
@@ -90,7 +97,7 @@ class Report:
     others: list[dict] = field(default_factory=list)
     # run folders with a run.json but no finished generation yet (stopped during generation 0)
     started: list[str] = field(default_factory=list)
-    # post-evaluations of these runs' networks without fast trials (transfer only, e.g. 3d
+    # post-evaluations of these runs' networks without trials in their own profile (transfer only, e.g. 3d
     # measured again after a change of the 3d model): rows of the transfer table, no verdict
     transfers: list[dict] = field(default_factory=list)
 
@@ -124,11 +131,13 @@ def read_run(folder: Path) -> tuple[RunSummary, object]:
     best = np.asarray(history.best)
     k = int(np.argmax(best))
     settings = run.get("settings", {})
+    from sbot_drake.experiment2.evolve import saved_setting
+
     summary = RunSummary(
         folder=str(folder), method=run.get("method", "ga"), seed=int(settings.get("seed", -1)),
         generations_planned=int(settings.get("generations", 0)), generations_done=len(best),
         best_ever=float(best[k]), best_ever_generation=int(history.generation[k]),
-        last_best=float(best[-1]), last_mean=float(history.mean[-1]),
+        last_best=float(best[-1]), last_mean=float(history.mean[-1]), profile=saved_setting(settings, "profile"),
     )
     return summary, history
 
@@ -184,16 +193,16 @@ def _same_network(network_path: Path, run_folder: Path):
     return bool(np.array_equal(np.asarray(current, dtype=float), np.asarray(evaluated, dtype=float)))
 
 
-def verdict(post: dict, finished: bool = True) -> str:
+def verdict(post: dict, finished: bool = True, profile: str = REPRODUCTION_PROFILE) -> str:
     """'successful', 'unsuccessful' ('unsuccessful so far' while the run has generations
-    to go), 'provisional: ...' from a post-evaluation's fast profile."""
-    fast = post["profiles"].get("fast")
-    if fast is None:
-        return "not post-evaluated in fast"
-    reached = fast["success_rate"] >= SUCCESS_RATE
+    to go), 'provisional: ...' from a post-evaluation's trials in `profile` (the run's own)."""
+    own = post["profiles"].get(profile)
+    if own is None:
+        return f"not post-evaluated in {profile}"
+    reached = own["success_rate"] >= SUCCESS_RATE
     word = "successful" if reached else ("unsuccessful" if finished else UNSUCCESSFUL_SO_FAR)
-    if fast["trials"] < MIN_SUCCESS_TRIALS:
-        return f"provisional: {word} on {fast['trials']} of {MIN_SUCCESS_TRIALS} trials"
+    if own["trials"] < MIN_SUCCESS_TRIALS:
+        return f"provisional: {word} on {own['trials']} of {MIN_SUCCESS_TRIALS} trials"
     return word
 
 
@@ -228,8 +237,8 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 report.others.append(_post_summary(results, results_path))  # a network from elsewhere
                 continue
             summary = _post_summary(results, results_path)
-            if "fast" not in summary["profiles"]:
-                report.transfers.append({**summary, "method": run.method, "seed": run.seed})
+            if run.profile not in summary["profiles"]:
+                report.transfers.append({**summary, "method": run.method, "seed": run.seed, "profile": run.profile})
                 continue
             if summary["selected"] and summary["rank"] != VERDICT_RANK:
                 report.others.append(summary)  # an analysis (--rank success): verdicts rank by mean F
@@ -239,7 +248,8 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
             run.post = summary
             run.post["current"] = _same_network(results_path.parent / "network.json", Path(run.folder))
             made_at = run.post["generations_run"]
-            run.verdict = verdict(run.post, finished=made_at is not None and made_at >= run.generations_planned)
+            run.verdict = verdict(run.post, finished=made_at is not None and made_at >= run.generations_planned,
+                                  profile=run.profile)
     return report, histories
 
 
@@ -322,10 +332,10 @@ def _methods_at_equal_generations(report: Report, histories: dict) -> list[dict]
     rows = []
     for ga in report.by_method("ga"):
         for es in report.by_method("cmaes"):
-            if es.seed != ga.seed:
+            if es.seed != ga.seed or es.profile != ga.profile:
                 continue
             g = min(ga.generations_done, es.generations_done)
-            rows.append({"seed": ga.seed, "generations": g,
+            rows.append({"seed": ga.seed, "profile": ga.profile, "generations": g,
                          "ga_best": float(np.max(histories[ga.folder].best[:g])),
                          "cmaes_best": float(np.max(histories[es.folder].best[:g]))})
     return rows
@@ -346,25 +356,23 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
              "`results.json`; fitness F (Eq. 4) of the best genotype on its 5 evaluation trials unless marked",
              "\"fresh\" (the post-evaluation's new trials).", ""]
     lines += ["## Runs", "",
-              "| method | seed | generations | best F (generation) | last best F | last mean F | "
-              "post-evaluated (generation) | fresh F, fast | success, fast | verdict |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
+              "| method | seed | evolved in | generations | best F (generation) | last best F | last mean F | "
+              "post-evaluated (generation) | fresh F, own profile | success, own profile | verdict |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for run in report.runs:
-        fast = (run.post or {}).get("profiles", {}).get("fast", {})
+        own = (run.post or {}).get("profiles", {}).get(run.profile, {})
         lines.append(
-            f"| {run.method} | {run.seed} | {run.generations_done} / {run.generations_planned} | "
+            f"| {run.method} | {run.seed} | {run.profile} | {run.generations_done} / {run.generations_planned} | "
             f"{run.best_ever:.3f} ({run.best_ever_generation}) | {run.last_best:.3f} | {run.last_mean:.4f} | "
             f"{_post_label(run.post)} | "
-            f"{_fmt(fast.get('mean_fitness'))} | {_percent(fast.get('success_rate'))} | {run.verdict} |")
+            f"{_fmt(own.get('mean_fitness'))} | {_percent(own.get('success_rate'))} | {run.verdict} |")
     lines += [""]
-    for method in ("ga", "cmaes"):
-        runs = report.by_method(method)
-        if not runs:
-            continue
+    for method, profile in _lines_of_runs(report):
+        runs = [run for run in report.by_method(method) if run.profile == profile]
         successful = sum(run.verdict == "successful" for run in runs)
         decided = sum(run.verdict in ("successful", "unsuccessful") for run in runs)
         so_far = sum(run.verdict == UNSUCCESSFUL_SO_FAR for run in runs)
-        lines.append(f"- {method}: {len(runs)} run(s), {sum(r.generations_done for r in runs)} generations in all; "
+        lines.append(f"- {method} in {profile}: {len(runs)} run(s), {sum(r.generations_done for r in runs)} generations in all; "
                      f"successful {successful} of {decided} decided (>= {MIN_SUCCESS_TRIALS} fresh trials), "
                      f"{len(runs) - decided} not decided ({so_far} of them unsuccessful so far: generations to go, "
                      "or post-evaluated before the last).")
@@ -373,9 +381,9 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                      + ", ".join(f"`{folder}`" for folder in report.started) + ".")
     lines += [""]
     best = _best_post_evaluated(report)
-    lines += ["## Paper vs ours", "",
+    lines += ["## Paper vs ours", "", f"Our GA runs in {REPRODUCTION_PROFILE}, the reproduction's profile.", "",
               "| | paper (Sec. 5.2, Fig. 12-15) | ours |", "|---|---|---|"]
-    ga = report.by_method("ga")
+    ga = [run for run in report.by_method("ga") if run.profile == REPRODUCTION_PROFILE]
     lines.append(f"| runs x generations | {PAPER['runs']} x {PAPER['generations']} | "
                  + (", ".join(f"run {r.seed}: {r.generations_done}" for r in ga) or "none") + " (GA) |")
     decided = [r for r in ga if r.verdict in ("successful", "unsuccessful")]
@@ -385,16 +393,16 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
     lines.append("| best fitness | plotted in Fig. 12, not given in the text | "
                  + (", ".join(f"run {r.seed}: {r.best_ever:.3f} (5 trials, generation {r.best_ever_generation})"
                               for r in ga) or "-")
-                 + (f"; fresh, fast: {best.post['profiles']['fast']['mean_fitness']:.3f} "
-                    f"({best.post['profiles']['fast']['trials']} trials)" if best else "") + " |")
+                 + (f"; fresh, fast: {best.post['profiles'][REPRODUCTION_PROFILE]['mean_fitness']:.3f} "
+                    f"({best.post['profiles'][REPRODUCTION_PROFILE]['trials']} trials)" if best else "") + " |")
     for phase in PHASES:
         ours = "-"
         if best:
-            share = best.post["profiles"].get("fast", {}).get("phases", {}).get(phase)
+            share = best.post["profiles"].get(REPRODUCTION_PROFILE, {}).get("phases", {}).get(phase)
             in_fig13 = (best.post.get("fig13_phases") or {}).get(phase)
             ours = f"{_percent(share)} of fresh trials; Fig. 13: {'yes' if in_fig13 else 'no'}"
         lines.append(f"| {phase.replace('_', ' ')} (best group) | yes (Fig. 13) | {ours} |")
-    repertoire = best.post["profiles"].get("fast", {}).get("all_phases") if best else None
+    repertoire = best.post["profiles"].get(REPRODUCTION_PROFILE, {}).get("all_phases") if best else None
     lines.append("| all four phases in one trial (best group) | yes (Fig. 13) | "
                  + (f"{_percent(repertoire)} of fresh trials; Fig. 13: "
                     f"{'yes' if all((best.post.get('fig13_phases') or {}).get(p) for p in PHASES) else 'no'}"
@@ -409,17 +417,18 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         lines += ["", f"Ours: the best post-evaluated genotype, run {best.seed} ({best.method}) generation "
                       f"{best.post['generation']}{chosen}, `{best.post['folder']}`."]
     if any(run.post for run in report.runs):
-        lines += ["", "## Post-evaluations and transfer (evolved in fast; fresh trials per profile)", "",
+        lines += ["", "## Post-evaluations and transfer (fresh trials per profile; a run's own profile is the one "
+                  "it evolved in, the others are transfer)", "",
                   "| run | generation | profile | trials | mean F (standard error) | success | diverged | "
                   + " | ".join(phase.replace("_", " ") for phase in PHASES) + f" | all four | {SWARMBOT_HEADER} |",
                   "|---|---|---|---|---|---|---|" + "---|" * (len(PHASES) + 2)]
         for run in report.runs:
             for name, p in (run.post or {}).get("profiles", {}).items():
-                lines.append(f"| {run.method} {run.seed} | {run.post['generation']} | {_profile_label(name, run.post)} | "
-                             f"{_profile_cells(p)} |")
+                lines.append(f"| {_run_label(run.method, run.seed, run.profile)} | {run.post['generation']} | "
+                             f"{_profile_label(name, run.post)} | {_profile_cells(p)} |")
         for transfer in report.transfers:
             for name, p in transfer["profiles"].items():
-                lines.append(f"| {transfer['method']} {transfer['seed']} | {transfer['generation']} | "
+                lines.append(f"| {_run_label(transfer['method'], transfer['seed'], transfer['profile'])} | {transfer['generation']} | "
                              f"{_profile_label(name, transfer)}, `{transfer['folder']}` | {_profile_cells(p)} |")
     if report.others:
         lines += ["", "## Post-evaluations of networks from outside these runs", "",
@@ -437,8 +446,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         lines += [""] + [f"- `{other['folder']}`, disassembly: {_disassembly_cell(other)}." for other in report.others]
     if comparison:
         lines += ["", "## GA and CMA-ES after the same number of generations (same trials per generation)", "",
-                  "| seed | generations | GA best F | CMA-ES best F |", "|---|---|---|---|"]
-        lines += [f"| {row['seed']} | {row['generations']} | {row['ga_best']:.3f} | {row['cmaes_best']:.3f} |"
+                  "| seed | evolved in | generations | GA best F | CMA-ES best F |", "|---|---|---|---|---|"]
+        lines += [f"| {row['seed']} | {row['profile']} | {row['generations']} | {row['ga_best']:.3f} | {row['cmaes_best']:.3f} |"
                   for row in comparison]
     return "\n".join(lines) + "\n"
 
@@ -472,8 +481,21 @@ def _swarmbot_cell(swarmbot: dict | None) -> str:
 
 
 def _best_post_evaluated(report: Report) -> RunSummary | None:
-    evaluated = [run for run in report.runs if run.post and "fast" in run.post["profiles"]]
-    return max(evaluated, key=lambda run: run.post["profiles"]["fast"]["mean_fitness"], default=None)
+    """The reproduction's best network: of the runs in fast, the highest fresh mean F in fast."""
+    fast = REPRODUCTION_PROFILE
+    evaluated = [run for run in report.runs if run.profile == fast and run.post and fast in run.post["profiles"]]
+    return max(evaluated, key=lambda run: run.post["profiles"][fast]["mean_fitness"], default=None)
+
+
+def _lines_of_runs(report: Report) -> list[tuple[str, str]]:
+    """(method, profile) of the report's runs: GA before CMA-ES, fast before the others."""
+    found = {(run.method, run.profile) for run in report.runs}
+    return sorted(found, key=lambda line: (line[0] != "ga", line[1] != REPRODUCTION_PROFILE, line))
+
+
+def _run_label(method: str, seed: int, profile: str) -> str:
+    """'ga 1', or 'ga 1 (evolved in fast-wheels)' for a run outside the reproduction's profile."""
+    return f"{method} {seed}" + ("" if profile == REPRODUCTION_PROFILE else f" (evolved in {profile})")
 
 
 def plot_runs(report: Report, histories: dict, path: Path) -> Path:
@@ -523,7 +545,7 @@ def fig12_examples(report: Report) -> dict:
     for kind, verdicts, key in (("successful", ("successful",), lambda r: r.best_ever),
                                 ("unsuccessful", ("unsuccessful", UNSUCCESSFUL_SO_FAR), lambda r: r.generations_done)):
         runs = sorted((r for r in report.runs if r.verdict in verdicts),
-                      key=lambda r: (r.method != "ga", verdicts.index(r.verdict), -key(r)))
+                      key=lambda r: (r.profile != REPRODUCTION_PROFILE, r.method != "ga", verdicts.index(r.verdict), -key(r)))
         if runs:
             examples[kind] = runs[0]
     return examples

@@ -14,7 +14,7 @@ Candidates (`candidates`):
   scores): the elites the next generation copies;
 - CMA-ES: the run's best-ever point and the distribution's current mean.
 Screening (`select`): every candidate meets the same SCREEN_TRIALS (20) fresh trials of
-600 cycles in `fast`, on seeds of their own (`screening_seeds`: a stream disjoint from the
+600 cycles in the run's profile (`fast`, or the one it was evolved in), on seeds of their own (`screening_seeds`: a stream disjoint from the
 GA's trial seeds and from the post-evaluation's fresh seeds); the candidate ranked first
 by `rank` is chosen, ties to the earlier candidate:
 - "fitness": the highest mean fitness F (Eq. 4, the objective evolution maximises);
@@ -72,6 +72,10 @@ def candidates(run_folder) -> list[Candidate]:
     CheckpointError naming the file if the run cannot be read."""
     folder = Path(run_folder)
     best, best_provenance = load_network(folder)
+    try:
+        profile = corridor.network_profile(best_provenance)
+    except ValueError as error:
+        raise CheckpointError(f"{folder}: {error}") from None
     found = [Candidate("best ever", best, dict(best_provenance, candidate="best ever"))]
     if (folder / "checkpoint.json").exists():
         state = load_checkpoint(folder / "checkpoint.json")
@@ -84,7 +88,8 @@ def candidates(run_folder) -> list[Candidate]:
             label = f"elite {rank + 1} of generation {state.generation}"
             found.append(Candidate(label, parameters, {
                 "run": str(folder), "generation": int(state.generation), "generations_run": int(state.generation) + 1,
-                "candidate": label, "population_index": int(index), "fitness": float(fitness[index])}))
+                "candidate": label, "population_index": int(index), "fitness": float(fitness[index]),
+                "profile": profile}))
         return found
     if (folder / "checkpoint.pkl").exists():
         from sbot_drake.experiment2.cmaes import to_network
@@ -98,7 +103,7 @@ def candidates(run_folder) -> list[Candidate]:
         label = f"distribution mean after generation {generation}"
         found.append(Candidate(label, to_network(mean), {
             "run": str(folder), "method": "cmaes", "generation": generation, "generations_run": generation + 1,
-            "candidate": label}))
+            "candidate": label, "profile": profile}))
         return found
     raise CheckpointError(f"{folder}: no checkpoint.json (GA) or checkpoint.pkl (CMA-ES) to take candidates from")
 
@@ -125,10 +130,11 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
     from sbot_drake.experiment2.postevaluate import success
 
     offered = candidates(run_folder)
+    profile = corridor.network_profile(offered[0].provenance)  # the run's: its candidates share it
     seeds = screening_seeds(seed, trials)
-    log(f"screening {len(offered)} candidates of {run_folder} on {trials} fresh trials each")
+    log(f"screening {len(offered)} candidates of {run_folder} on {trials} fresh trials each in {profile}")
     tasks = make_tasks([c.parameters for c in offered], seeds, corridor.CYCLES)
-    with make_evaluator(backend, EvaluationSettings(trials=trials), workers) as evaluator:
+    with make_evaluator(backend, EvaluationSettings(trials=trials, profile=profile), workers) as evaluator:
         outcomes = evaluator.run_tasks(tasks)
     rows = []
     for candidate, row in zip(offered, outcome_table(outcomes, len(offered), trials)):
@@ -142,9 +148,11 @@ def select(run_folder, trials: int = SCREEN_TRIALS, seed: int = 0, backend: str 
     chosen = choose(rows, rank)
     rows[chosen]["chosen"] = True
     pick = offered[chosen]
-    pick.provenance = dict(pick.provenance, selected_by=f"highest {RANK_NAMES[rank]}{' (ties: mean F)' if rank != 'fitness' else ''} on {trials} screening trials (seed {seed}) "
-                           f"among {len(offered)} candidates", rank=rank, screen_mean=rows[chosen]["screen_mean"],
-                           screen_success=rows[chosen]["screen_success"])
+    ties = " (ties: mean F)" if rank != "fitness" else ""
+    where = "" if profile == corridor.PROFILE else f" in {profile}"  # fast's wording as before profiles
+    pick.provenance = dict(pick.provenance, selected_by=f"highest {RANK_NAMES[rank]}{ties} on {trials} screening trials "
+                           f"(seed {seed}) among {len(offered)} candidates{where}", rank=rank,
+                           screen_mean=rows[chosen]["screen_mean"], screen_success=rows[chosen]["screen_success"])
     return pick, rows
 
 
