@@ -111,6 +111,22 @@ def test_transport_tiny_run_writes_tables_figures_and_replay(tmp_path, capsys):
     assert (out / "replay_trial01.html").stat().st_size > 100_000
 
 
+def test_transport_runs_in_fast_wheels_and_measures_its_model_there(tmp_path, capsys):
+    # transfer: the same controller and starts in another physics; its model properties too
+    from sbot_drake.experiment1.calibration import model_properties
+
+    out = tmp_path / "wheels"
+    assert main(["transport", "--trials", "1", "--workers", "1", "--duration", "2", "--profile", "fast-wheels",
+                 "--seed", "3", "--out", str(out)]) == 0
+    assert "(fast-wheels)" in capsys.readouterr().out
+    assert json.loads((out / "trials.json").read_text())["config"]["profile"] == "fast-wheels"
+    measured = json.loads((out / "summary.json").read_text())["model_properties"]
+    assert measured == {**model_properties("fast-wheels"), "profile": "fast-wheels"}
+    assert measured["star_speed"] != model_properties("fast")["star_speed"]  # another plant: other speeds
+    assert main(["transport", "--profile", "2d", "--out", str(tmp_path / "x")]) == 2
+    assert not (tmp_path / "x").exists()
+
+
 def test_transport_compare_runs_four_configurations_on_the_same_starts(tmp_path, capsys):
     out = tmp_path / "cmp"
     weights = _hand_genotype(tmp_path)

@@ -6,7 +6,7 @@
     sbot-drake transport [--trials 30] [--seed N] [--workers K] [--out DIR] [--html-trial I]
                          [--backend serial|process|ray] [--address HOST:PORT]
                          [--rule paper|collective] [--disabled] [--compare] [--duration S]
-                         [--profile planar|fast] [--weights FILE] [--no-noise]
+                         [--profile planar|fast|fast-wheels|3d] [--weights FILE] [--no-noise]
 
 Exit status: 0 done; 1 a trial diverged (kept in the results, marked); 2 bad input (an
 option value, a corrupt genotype/weights file or checkpoint, an existing run that
@@ -23,6 +23,7 @@ import sys
 from pathlib import Path
 
 from sbot_drake.parallel import default_workers
+from sbot_drake.scenario import PROFILES
 from sbot_drake.stopping import evolution_stopped, exit_status
 
 DEFAULT_EVOLUTION_OUT = Path("experiments/assembly")
@@ -229,7 +230,9 @@ def add_transport_command(commands) -> None:
     transport.add_argument("--compare", action="store_true",
                            help="run all four configurations (both rules, with and without a disabled s-bot) into sub-folders")
     transport.add_argument("--duration", type=float, default=300.0, metavar="S", help="trial length in s (default 300)")
-    transport.add_argument("--profile", choices=("planar", "fast"), default="planar", help="physics profile (default planar)")
+    transport.add_argument("--profile", choices=PROFILES, default="planar",
+                           help="physics profile: planar (default; the committed results), fast, fast-wheels or 3d "
+                           "(transfer: the same controller and start configurations in other physics)")
     transport.add_argument("--weights", metavar="FILE", help="assembly genotype file (default: the shipped evolved weights)")
     transport.add_argument("--no-noise", action="store_true", help="switch sensor noise off")
     transport.set_defaults(handler=_transport)
