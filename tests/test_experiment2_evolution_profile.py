@@ -100,3 +100,23 @@ def test_a_fast_wheels_run_is_screened_post_evaluated_and_judged_in_fast_wheels(
     assert "| ga | 3 | fast-wheels | 2 / 2 |" in text and "- ga in fast-wheels: 1 run(s)" in text
     assert "| runs x generations | 10 x 1000 | none (GA) |" in text  # not one of the reproduction's runs
     assert "| ga 3 (evolved in fast-wheels) | " in text
+
+
+def test_the_engine_and_a_network_file_name_only_evolution_profiles():
+    from sbot_drake.experiment2.corridor import network_profile
+
+    with pytest.raises(ValueError, match="the batched engine runs fast, fast-wheels"):
+        BatchedCorridor(scenes=1, profile="3d")
+    assert network_profile({}) == "fast"  # files from before runs had a profile
+    assert network_profile({"profile": "fast-wheels"}) == "fast-wheels"
+    with pytest.raises(ValueError, match="'planar': no evolution runs in it"):
+        network_profile({"profile": "planar"})
+
+
+def test_post_evaluating_a_network_of_no_evolution_profile_is_refused(tmp_path, capsys):
+    from sbot_drake.experiment2.cmaes import save_parameters
+
+    network = tmp_path / "network.json"
+    save_parameters(network, np.zeros(225), {"profile": "planar"})
+    assert main(["postevaluate-ctrnn", str(network), "--out", str(tmp_path / "post"), "--trials", "1"]) == 2
+    assert "'planar': no evolution runs in it" in capsys.readouterr().err and not (tmp_path / "post").exists()
