@@ -39,7 +39,8 @@ PROFILES = {
     "planar": (0.01, "planar"),
     "fast": (0.1, "planar"),
     # fast's step, its planar base on two wheels whose friction holds it sideways (models.py;
-    # docs/CHOICES.md, "How the planar model drives"): a check of transfer, not for evolution
+    # docs/CHOICES.md, "How the planar model drives"): a check of transfer, and an evolution
+    # profile of its own (evolve-ctrnn --profile fast-wheels)
     "fast-wheels": (0.1, "wheels"),
     "3d": (0.01, "3d"),
 }

@@ -1,5 +1,6 @@
 """Experiment 2 trials on the per-s-bot cluster diagram (sbot_drake.diagram): what users see,
-export and replay, in any profile (`fast` as in evolution, `planar`, `3d` for transfer).
+export and replay, in any profile (`fast` or `fast-wheels` as in evolution, `planar`, `3d`
+and the other of those two for transfer).
 
 `ClusterCorridor(profile).run(parameters, seed)` runs the same trial as the batched engine
 (same placement and x_Gamma from the seed, same counter-based noise) with one CtrnnController

@@ -33,8 +33,8 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import make_evaluator
-from sbot_drake.experiment2.evolve import (EvolutionSettings, append_generation_row, log_divergence, profile_note,
-                                           saved_setting, start_generations_csv, write_run_file)
+from sbot_drake.experiment2.evolve import (DEFINING, EvolutionSettings, append_generation_row, check_run_file, log_divergence,
+                                           profile_note, saved_setting, start_generations_csv, write_run_file)
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -51,9 +51,6 @@ def to_network(x) -> np.ndarray:
     flat[BIAS] = -2.0 + 4.0 * x[BIAS]
     flat[GAIN] = 1.0 + 12.0 * x[GAIN]
     return flat
-
-
-_DEFINING = ("seed", "population", "trials", "cycles", "profile")  # the GA's settings; `parents` unused here
 
 
 def save_parameters(path: Path, parameters, provenance: dict) -> None:
@@ -81,7 +78,7 @@ def _load_state(path: Path, settings: EvolutionSettings) -> dict:
     except (OSError, pickle.UnpicklingError, EOFError, ValueError, AttributeError, ImportError) as error:
         raise CheckpointError(f"{path}: cannot read the CMA-ES checkpoint ({error})") from None
     different = [f"{k}: run has {saved_setting(state['settings'], k)!r}, asked {getattr(settings, k)!r}"
-                 for k in _DEFINING if saved_setting(state["settings"], k) != getattr(settings, k)]
+                 for k in DEFINING["cmaes"] if saved_setting(state["settings"], k) != getattr(settings, k)]
     if state.get("engine_version") != ENGINE_VERSION:
         different.append(f"engine_version: run made with {state.get('engine_version')!r}, this code is {ENGINE_VERSION}")
     if different:
@@ -97,8 +94,7 @@ def evolve_cmaes(settings: EvolutionSettings, out_dir, backend: str = "process",
 
     out = Path(out_dir)
     checkpoint = out / "checkpoint.pkl"
-    if not resume and (checkpoint.exists() or (out / "run.json").exists()):
-        raise CheckpointError(f"{out}: a run already exists here; pass --resume to continue it, or choose another --out")
+    check_run_file(out, settings, resume, "cmaes")  # also a run killed in its generation 0 (run.json, no checkpoint)
     out.mkdir(parents=True, exist_ok=True)
     resumed = resume and checkpoint.exists()  # else a new run (also when killed before generation 0 ended)
     if resumed:

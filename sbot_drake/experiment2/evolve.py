@@ -74,8 +74,10 @@ class EvolutionSettings:
                                   profile=self.profile)
 
 
-# Settings that define a run's results; `generations` may grow on --resume (an extension).
-_DEFINING = ("seed", "population", "parents", "trials", "cycles", "profile")
+# Settings that define a run's results, per method; `generations` may grow on --resume (an
+# extension). CMA-ES has no parents (its run files hold parents=1).
+DEFINING = {"ga": ("seed", "population", "parents", "trials", "cycles", "profile"),
+            "cmaes": ("seed", "population", "trials", "cycles", "profile")}
 
 
 def saved_setting(saved: dict, key: str):
@@ -95,10 +97,14 @@ def run_profile(run_folder) -> str:
         raise CheckpointError(f"{path}: cannot read the run's profile ({error})") from None
 
 
-def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> None:
+def check_run_file(out: Path, settings: EvolutionSettings, resume: bool, method: str = "ga") -> None:
+    """Before a run of `method` writes anything into `out`: without `resume`, refuse a folder
+    that holds a run; with it, refuse one without run.json, or whose run.json has other
+    defining settings (DEFINING) or another engine version. CheckpointError naming the file."""
     path = out / "run.json"
+    checkpoint = out / ("checkpoint.json" if method == "ga" else "checkpoint.pkl")
     if not resume:
-        if (out / "checkpoint.json").exists() or path.exists():
+        if checkpoint.exists() or path.exists():
             raise CheckpointError(f"{out}: a run already exists here; pass --resume to continue it, or choose another --out")
         return
     if not path.exists():
@@ -107,7 +113,7 @@ def _check_run_file(out: Path, settings: EvolutionSettings, resume: bool) -> Non
         saved = json.loads(path.read_text())["settings"]
     except (ValueError, KeyError, TypeError) as error:
         raise CheckpointError(f"{path}: not a run file ({error})") from None
-    different = [f"{k}: run has {saved_setting(saved, k)!r}, asked {getattr(settings, k)!r}" for k in _DEFINING
+    different = [f"{k}: run has {saved_setting(saved, k)!r}, asked {getattr(settings, k)!r}" for k in DEFINING[method]
                  if saved_setting(saved, k) != getattr(settings, k)]
     engine = json.loads(path.read_text()).get("engine_version")
     if engine != ENGINE_VERSION:
@@ -123,7 +129,7 @@ def evolve_ctrnn(settings: EvolutionSettings, out_dir, backend: str = "process",
     `deadline`, it may stop after any generation with TimeLimitReached (checkpoint written)."""
     out = Path(out_dir)
     config = settings.ga_config()
-    _check_run_file(out, settings, resume)
+    check_run_file(out, settings, resume)
     out.mkdir(parents=True, exist_ok=True)
     checkpoint = out / "checkpoint.json"
     if resume and not checkpoint.exists():
@@ -250,6 +256,8 @@ def evolve_many(settings: EvolutionSettings, runs: int, out_dir, log=print, meth
         run_dir = Path(out_dir) / f"run{seed}"
         one = EvolutionSettings(**{**asdict(settings), "seed": seed})
         resume = options.get("resume", False) and (run_dir / "run.json").exists()
+        if resume:
+            check_run_file(run_dir, one, True, method)  # a finished run is skipped only if it is this one
         if resume and finished_generations(run_dir) >= one.generations:
             log(f"run {seed}: finished, skipped")
             continue

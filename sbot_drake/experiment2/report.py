@@ -237,6 +237,9 @@ def build_report(run_parents, post_dirs=()) -> tuple[Report, dict]:
                 report.others.append(_post_summary(results, results_path))  # a network from elsewhere
                 continue
             summary = _post_summary(results, results_path)
+            if summary["evolved_in"] != run.profile:
+                report.others.append(summary)  # a network evolved elsewhere, its folder since reused
+                continue
             if run.profile not in summary["profiles"]:
                 report.transfers.append({**summary, "method": run.method, "seed": run.seed, "profile": run.profile})
                 continue
@@ -282,6 +285,8 @@ def _post_summary(results: dict, results_path: Path) -> dict:
         "fig13_phases": results.get("fig13", {}).get("phases"),
         "fig15": results.get("fig15", {}),
         "selected": results.get("selection", {}).get("chosen"),
+        # the profile its network evolved in (postevaluate.py writes it when not fast)
+        "evolved_in": results.get("evolved_in", REPRODUCTION_PROFILE),
         "rank": results.get("selection", {}).get("rank", "fitness"),  # posts before --rank ranked by F
     }
 
@@ -409,7 +414,7 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
                     if best else "-") + " |")
     lines.append(f"| disassembly when it is hot again | yes (Fig. 15) | {_disassembly_cell(best.post if best else None)} |")
     examples = fig12_examples(report)
-    lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({run.method} run {run.seed}: {run.verdict})"
+    lines += ["", "Fig. 12: " + ("; ".join(f"{kind} run `fig12_{kind}.png` ({_run_label(run.method, run.seed, run.profile, words=True)}: {run.verdict})"
                                           for kind, run in examples.items()) or "no run has a decided verdict yet")
               + "; every run's best fitness: `fig12_runs.png`."]
     if best:
@@ -439,6 +444,8 @@ def render_markdown(report: Report, comparison: list[dict]) -> str:
         for other in report.others:
             chosen = f", {_chosen_by(other)}" if other.get("selected") else ""
             network = f"`{other['genotype']}`" + (f" ({other['candidate']}{chosen})" if other.get("candidate") else "")
+            if other.get("evolved_in", REPRODUCTION_PROFILE) != REPRODUCTION_PROFILE:
+                network += f", evolved in {other['evolved_in']}"
             for name, p in other["profiles"].items():
                 lines.append(f"| `{other['folder']}` | {network} | {other['engine_version'] or '-'} | "
                              f"{_profile_label(name, other)} | "
@@ -493,9 +500,10 @@ def _lines_of_runs(report: Report) -> list[tuple[str, str]]:
     return sorted(found, key=lambda line: (line[0] != "ga", line[1] != REPRODUCTION_PROFILE, line))
 
 
-def _run_label(method: str, seed: int, profile: str) -> str:
-    """'ga 1', or 'ga 1 (evolved in fast-wheels)' for a run outside the reproduction's profile."""
-    return f"{method} {seed}" + ("" if profile == REPRODUCTION_PROFILE else f" (evolved in {profile})")
+def _run_label(method: str, seed: int, profile: str, words: bool = False) -> str:
+    """'ga 1' ('ga run 1' with `words`), with ' (evolved in fast-wheels)' for a run outside
+    the reproduction's profile."""
+    return f"{method} {'run ' if words else ''}{seed}" + ("" if profile == REPRODUCTION_PROFILE else f" (evolved in {profile})")
 
 
 def plot_runs(report: Report, histories: dict, path: Path) -> Path:
@@ -507,7 +515,7 @@ def plot_runs(report: Report, histories: dict, path: Path) -> Path:
     for run in report.runs:
         history = histories[run.folder]
         axes.plot(history.generation, history.best, linestyle="-" if run.method == "ga" else "--",
-                  label=f"{run.method} run {run.seed}")
+                  label=_run_label(run.method, run.seed, run.profile, words=True))
     axes.set_xlabel("generation")
     axes.set_ylabel("best fitness F (5 trials)")
     axes.set_title("Experiment 2: best fitness per generation, every run")
@@ -533,7 +541,8 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
     plot_runs(report, histories, out / "fig12_runs.png")
     for kind, run in fig12_examples(report).items():
         plot_fig12(histories[run.folder], out / f"fig12_{kind}.png",
-                   title=f"Fig. 12, {run.verdict} run: {run.method} run {run.seed}, generations 0-{run.generations_done - 1}")
+                   title=f"Fig. 12, {run.verdict} run: {_run_label(run.method, run.seed, run.profile, words=True)}, "
+                         f"generations 0-{run.generations_done - 1}")
     return data
 
 
