@@ -394,6 +394,8 @@ def test_fig12_examples_take_decided_runs_only():
     ongoing = Report([run(7, "unsuccessful so far", 0.2, 150), run(8, "unsuccessful so far", 0.3, 40)])
     assert fig12_examples(ongoing)["unsuccessful"].seed == 7
     assert fig12_examples(Report([*ongoing.runs, run(9, "unsuccessful", 0.1, 1000)]))["unsuccessful"].seed == 9
+    # a decided CMA-ES failure before a GA run unsuccessful so far (2026-12-18: GA run 2 against CMA-ES run 1)
+    assert fig12_examples(Report([*ongoing.runs, run(10, "unsuccessful", 0.1, 250, method="cmaes")]))["unsuccessful"].seed == 10
 
 
 def test_a_failure_is_decided_only_when_the_run_has_finished():

@@ -548,13 +548,14 @@ def write_report(run_parents, out_dir, post_dirs=()) -> dict:
 
 def fig12_examples(report: Report) -> dict:
     """The runs that Fig. 12 shows: the successful run with the best fitness and the
-    unsuccessful run that ran longest (runs with a measured verdict; GA runs first; while
-    no run has finished unsuccessful, the longest "unsuccessful so far")."""
+    unsuccessful run that ran longest (runs with a measured verdict; runs in fast first, then
+    a decided verdict before "unsuccessful so far", then GA runs before CMA-ES's; the
+    longest "unsuccessful so far" stands in while no run has finished unsuccessful)."""
     examples = {}
     for kind, verdicts, key in (("successful", ("successful",), lambda r: r.best_ever),
                                 ("unsuccessful", ("unsuccessful", UNSUCCESSFUL_SO_FAR), lambda r: r.generations_done)):
         runs = sorted((r for r in report.runs if r.verdict in verdicts),
-                      key=lambda r: (r.profile != REPRODUCTION_PROFILE, r.method != "ga", verdicts.index(r.verdict), -key(r)))
+                      key=lambda r: (r.profile != REPRODUCTION_PROFILE, verdicts.index(r.verdict), r.method != "ga", -key(r)))
         if runs:
             examples[kind] = runs[0]
     return examples
