@@ -33,8 +33,8 @@ import numpy as np
 from sbot_drake.evolution.checkpoint import CheckpointError, atomic_write_bytes, atomic_write_text
 from sbot_drake.experiment2.engine import ENGINE_VERSION
 from sbot_drake.experiment2.evaluation import make_evaluator
-from sbot_drake.experiment2.evolve import (DEFINING, EvolutionSettings, append_generation_row, check_run_file, log_divergence,
-                                           profile_note, saved_setting, start_generations_csv, write_run_file)
+from sbot_drake.experiment2.evolve import (EvolutionSettings, append_generation_row, check_run_file, check_same_run,
+                                           log_divergence, profile_note, start_generations_csv, write_run_file)
 from sbot_drake.experiment2.figures import plot_fig12
 from sbot_drake.kernels.ctrnn import BIAS, GAIN, NUM_PARAMETERS, TAU, WEIGHTS
 
@@ -77,12 +77,7 @@ def _load_state(path: Path, settings: EvolutionSettings) -> dict:
             raise ValueError("not a CMA-ES checkpoint")
     except (OSError, pickle.UnpicklingError, EOFError, ValueError, AttributeError, ImportError) as error:
         raise CheckpointError(f"{path}: cannot read the CMA-ES checkpoint ({error})") from None
-    different = [f"{k}: run has {saved_setting(state['settings'], k)!r}, asked {getattr(settings, k)!r}"
-                 for k in DEFINING["cmaes"] if saved_setting(state["settings"], k) != getattr(settings, k)]
-    if state.get("engine_version") != ENGINE_VERSION:
-        different.append(f"engine_version: run made with {state.get('engine_version')!r}, this code is {ENGINE_VERSION}")
-    if different:
-        raise CheckpointError(f"{path}: cannot resume with other settings ({'; '.join(different)})")
+    check_same_run(path, state["settings"], state.get("engine_version"), settings, "cmaes")
     return state
 
 

@@ -91,8 +91,7 @@ def run_profile(run_folder) -> str:
     written before runs had one); CheckpointError naming the file if it cannot be read."""
     path = Path(run_folder) / "run.json"
     try:
-        profile = saved_setting(json.loads(path.read_text())["settings"], "profile")
-        return corridor.network_profile({"profile": profile})
+        return corridor.network_profile(json.loads(path.read_text())["settings"])
     except (OSError, ValueError, KeyError, TypeError) as error:
         raise CheckpointError(f"{path}: cannot read the run's profile ({error})") from None
 
@@ -110,14 +109,22 @@ def check_run_file(out: Path, settings: EvolutionSettings, resume: bool, method:
     if not path.exists():
         raise CheckpointError(f"{path}: no run to resume (missing run.json)")
     try:
-        saved = json.loads(path.read_text())["settings"]
+        data = json.loads(path.read_text())
+        saved = data["settings"]
     except (ValueError, KeyError, TypeError) as error:
         raise CheckpointError(f"{path}: not a run file ({error})") from None
+    check_same_run(path, saved, data.get("engine_version"), settings, method)
+
+
+def check_same_run(path: Path, saved: dict, engine_version, settings: EvolutionSettings, method: str) -> None:
+    """CheckpointError naming `path` unless a run's `saved` settings (a run.json's or a
+    checkpoint's) and `engine_version` are those of `settings` under this code: every
+    defining setting of `method` (DEFINING) and the engine version, each difference named."""
     different = [f"{k}: run has {saved_setting(saved, k)!r}, asked {getattr(settings, k)!r}" for k in DEFINING[method]
                  if saved_setting(saved, k) != getattr(settings, k)]
-    engine = json.loads(path.read_text()).get("engine_version")
-    if engine != ENGINE_VERSION:
-        different.append(f"engine_version: run made with {engine!r}, this code is {ENGINE_VERSION} (results would differ)")
+    if engine_version != ENGINE_VERSION:
+        different.append(f"engine_version: run made with {engine_version!r}, this code is {ENGINE_VERSION} "
+                         "(results would differ)")
     if different:
         raise CheckpointError(f"{path}: cannot resume with other settings ({'; '.join(different)})")
 
