@@ -277,6 +277,20 @@ def test_report_joins_runs_and_post_evaluations(tmp_path, capsys):
     disassembly_row = next(line for line in text.splitlines() if line.startswith("| disassembly"))
     assert "Fig. 15: " in disassembly_row and "of 2 trials reached the second high area" in disassembly_row
     assert (out / "fig12_runs.png").stat().st_size > 1000
+    # A transfer-only post-evaluation without figures: its trials only; the report takes it as
+    # a transfer row and keeps Fig. 13/15 from the run's own post-evaluation.
+    transfer = tmp_path / "post" / "run5_planar"
+    assert main(["postevaluate-ctrnn", str(tmp_path / "ga" / "run5"), "--out", str(transfer), "--trials", "2",
+                 "--profiles", "planar", "--no-figures"]) == 0
+    assert "not made (--no-figures)" in capsys.readouterr().out
+    written = json.loads((transfer / "results.json").read_text())
+    assert list(written["profiles"]) == ["planar"] and "fig13" not in written and "fig15" not in written
+    assert sorted(f.name for f in transfer.iterdir()) == ["network.json", "results.json", "trials_planar.csv"]
+    assert main(["report-ctrnn", str(tmp_path / "ga"), "--post", str(tmp_path / "post"), "--out", str(out)]) == 0
+    with_transfer = json.loads((out / "report.json").read_text())
+    assert [t["folder"] for t in with_transfer["transfer_post_evaluations"]] == [str(transfer)]
+    assert (out / "report.md").read_text().count("Fig. 15: ") == text.count("Fig. 15: ")
+    shutil.rmtree(transfer)
     # Two post-evaluations of one run: the one of its latest genotype is reported,
     # whichever folder name sorts last.
     generation = runs["ga", 5]["post"]["generation"]

@@ -7,8 +7,9 @@
                             [--profile fast|fast-wheels] [--time-limit S]
 
     sbot-drake postevaluate-ctrnn GENOTYPE --out DIR [--trials 100] [--seed N] [--select N [--rank fitness|success]]
-                                  [--profiles fast,planar,fast-wheels,3d] [--workers K] [--no-replays] [--force]
-    (--profiles: by default the profile the network was evolved in)
+                                  [--profiles fast,planar,fast-wheels,3d] [--workers K] [--no-replays] [--no-figures] [--force]
+    (--profiles: by default the profile the network was evolved in; --no-figures: the fresh
+    trials only, for a transfer-only post-evaluation)
 
     sbot-drake report-ctrnn RUNS_DIR... [--post DIR] --out DIR
 
@@ -133,10 +134,13 @@ def _postevaluate(args) -> int:
     results = postevaluate(args.genotype, out, trials=args.trials, seed=args.seed, profiles=profiles,
                            replays=not args.no_replays, log=lambda line: print(line, file=sys.stderr, flush=True),
                            command=args.command_line, workers=args.workers, select=args.select,
-                           rank=args.rank)
+                           rank=args.rank, figures=not args.no_figures)
     for profile, summary in results["profiles"].items():
         print(f"{profile}: mean fitness {summary['mean_fitness']:.4f}, success {summary['success_rate']:.0%}, "
               f"phases " + ", ".join(f"{k} {v:.0%}" for k, v in summary["phases"].items()))
+    if "fig15" not in results:  # --no-figures
+        print(f"Fig. 13 and 15 not made (--no-figures); {out / 'results.json'}")
+        return 0
     fig15 = results["fig15"]
     many = fig15["trials"]
     print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor, {many['n']} trials: "
@@ -169,6 +173,10 @@ def add_postevaluate_command(commands) -> None:
                       help="with --select: choose the candidate with the highest screening mean fitness (default) or "
                       "success rate (ties: mean fitness)")
     post.add_argument("--no-replays", action="store_true", help="skip the HTML replays")
+    post.add_argument("--no-figures", action="store_true",
+                      help="the fresh trials (a) only: no Fig. 13, Fig. 15, fig15_trials.csv or replays (these are in "
+                      "the network's own profile, so a transfer-only post-evaluation, e.g. --profiles 3d, would "
+                      "repeat its own post-evaluation's)")
     post.add_argument("--force", action="store_true", help="overwrite an earlier post-evaluation in --out")
     post.set_defaults(handler=_postevaluate)
     add_report_command(commands)

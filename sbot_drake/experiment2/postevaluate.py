@@ -25,6 +25,11 @@ corridor.network_profile). (a) runs in the batched engine for that profile, as t
 did, and by default only there; every other profile given (`--profiles`: transfer, Sec. 8 of
 the issue) runs on the per-s-bot cluster. (b)-(d) and fig15_trials.csv are in the network's
 own profile: (b), (c) and the replays on the cluster, fig15_trials.csv in the batched engine.
+With `figures=False` (`--no-figures`) only (a) is made: for a transfer-only post-evaluation
+(`--profiles 3d`), whose (b)-(d) would repeat the network's own post-evaluation's at the cost
+of 2,250 cycles on the cluster (4,500 with the replays) and FIG15_TRIALS trials of 1250 cycles
+in the engine (results.json then has no
+"fig13" and "fig15"; report-ctrnn takes those from the network's own post-evaluation).
 Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
 """
 from __future__ import annotations
@@ -226,13 +231,14 @@ def _write_fig15_trials(outcomes, events, path: Path) -> None:
 
 
 def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=None, replays: bool = True,
-                 log=print, command: str = "", workers: int = 1, select: int = 0, rank: str = "fitness") -> dict:
+                 log=print, command: str = "", workers: int = 1, select: int = 0, rank: str = "fitness",
+                 figures: bool = True) -> dict:
     """Post-evaluate `genotype` (a genotype or parameters file, or a run folder: its best
     ever) into `out_dir`. With `select` > 0 and a run folder, the network is the one
     experiment2/selection.py chooses on `select` screening trials per candidate (the table
     in selection.csv), ranked by `rank` (selection.RANKINGS); the fresh trials are drawn
     independently of those. `profiles`: those of the fresh trials (a); None, the network's
-    own (module docstring)."""
+    own (module docstring). `figures` False: (a) only, no Fig. 13/15 and no replays."""
     out = Path(out_dir)
     started = time.perf_counter()
     selection = None
@@ -275,6 +281,23 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=N
         outcomes = fresh_trials(parameters, seeds, profile, log=log, workers=workers, engine=profile == home)
         results["profiles"][profile] = summarise(outcomes)
         _write_trials(outcomes, out / f"trials_{profile}.csv")
+    from sbot_drake.experiment2.cmaes import save_parameters
+
+    genotype_file = out / "network.json"
+    save_parameters(genotype_file, parameters, provenance)  # what was evaluated, figures or not
+    if figures:
+        _figures(parameters, provenance, home, seeds, genotype_file, out, results, replays, log)
+    else:
+        log("(b)-(d) skipped (--no-figures)")
+    results["wall_s"] = round(time.perf_counter() - started, 1)
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
+    return results
+
+
+def _figures(parameters, provenance, home: str, seeds, genotype_file: Path, out: Path, results: dict, replays: bool,
+             log) -> None:
+    """(b) Fig. 13, (c) Fig. 15 and Fig. 14's corridor on FIG15_TRIALS fresh seeds, (d) the
+    replays, all in the network's own profile `home`; their summaries go into `results`."""
     from sbot_drake.experiment2.cluster import ClusterCorridor, cluster_scenario
 
     cluster = ClusterCorridor(home)
@@ -303,10 +326,6 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=N
                                    "disassembled": sum(e["disassembles"] for e in many_events),
                                    "all_free": sum(e["all_free"] for e in many_events),
                                    "diverged": sum(o.status != "ok" for o in many)}}
-    from sbot_drake.experiment2.cmaes import save_parameters
-
-    genotype_file = out / "network.json"
-    save_parameters(genotype_file, parameters, provenance)  # what was evaluated, replays or not
     if replays:
         from sbot_drake.replay import write_replay
 
@@ -315,9 +334,6 @@ def postevaluate(genotype, out_dir, trials: int = 100, seed: int = 0, profiles=N
                                     ("fig15", FIG15_CYCLES, FIG14_ZONES)):
             scenario = cluster_scenario(home, str(genotype_file), zones, cycles, fig13_seed)
             write_replay(scenario, out / f"replay_{name}.html", seed=fig13_seed, title=f"Experiment 2, {name}")
-    results["wall_s"] = round(time.perf_counter() - started, 1)
-    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
-    return results
 
 
 __all__ = ["postevaluate", "load_network", "GenotypeError"]
