@@ -1,0 +1,174 @@
+"""What holds an s-bot pressed into a wall at an angle in `3d` (docs/EXPERIMENT2_NOTES.md,
+section 9): one scripted s-bot at full speed into a wall, its heading over time, in fast,
+fast-wheels and 3d, and in 3d with one of its parts changed at a time (its end wheels'
+friction coefficient, the wall's); with --network, also an evolved network's fresh trials in
+3d with the end wheels' friction changed, beside the same trials of 3d as it is; with
+--transport-seed, one Experiment 1 transport trial (`sbot-drake transport --profile 3d`'s trial
+of that seed) in 3d as it is, with frictionless end wheels and with frictionless body-to-body
+contacts (params.CONTACT_FRICTION 0); with --swarmbots, the scripted swarm-bots of
+experiments/swarmbot_pull.py (swarmbot_mechanics.PATTERNS) in 3d as it is and with
+frictionless end wheels.
+
+    .venv/bin/python experiments/wall_pivot.py [--yaw DEG...] [--duration S]
+                                               [--network FILE --trials N --end-wheel-mu MU...]
+                                               [--transport-seed SEED] [--swarmbots]
+
+The changes are made for this script alone (the model's functions and constants patched
+while a case is built); the profiles themselves are not changed.
+"""
+import argparse
+import contextlib
+
+import numpy as np
+
+from sbot_drake import models, params
+
+
+@contextlib.contextmanager
+def end_wheel_friction(mu: float):
+    """3d's end wheels with friction coefficient mu instead of WHEEL_FRICTION_3D."""
+    original = models._collision
+
+    def collision(name, *args):
+        if name == "end_wheel":
+            args = (args[0], args[1], mu, *args[3:])
+        return original(name, *args)
+
+    models._collision = collision
+    try:
+        yield
+    finally:
+        models._collision = original
+
+
+@contextlib.contextmanager
+def setting(name: str, value):
+    original = getattr(params, name)
+    setattr(params, name, value)
+    try:
+        yield
+    finally:
+        setattr(params, name, original)
+
+
+def wall_push(profile: str, yaw_deg: float, duration: float):
+    from sbot_drake.scenario import parse_scenario
+    from sbot_drake.trial import TrialRunner
+
+    text = f"""
+profile: {profile}
+duration: {duration}
+noise: false
+walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
+robots:
+  - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
+"""
+    record = TrialRunner(parse_scenario(text, "<wall push>")).run()
+    return record.times, record.poses[:, 0, :3]
+
+
+def network_trials(network: str, trials: int, mu: float | None) -> dict:
+    """The post-evaluation's summary (postevaluate.summarise) of the first `trials` fresh
+    trials (seed 0, as `postevaluate-ctrnn`'s) of `network` on the 3d cluster, its end wheels'
+    friction coefficient `mu` (None: the model's own, WHEEL_FRICTION_3D)."""
+    from sbot_drake.experiment2.cluster import ClusterCorridor
+    from sbot_drake.experiment2.genotype import load_network
+    from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
+
+    parameters, _ = load_network(network)
+    with contextlib.nullcontext() if mu is None else end_wheel_friction(mu):
+        cluster = ClusterCorridor("3d")  # the plant is built here, with the change
+    outcomes = [cluster.run(parameters, seed) for seed in fresh_seeds(0, trials)]
+    return summarise(outcomes), [round(o.fitness, 6) for o in outcomes]
+
+
+def transport_trial(seed: int, change) -> dict:
+    """Experiment 1's transport trial of `seed` in 3d (the paper's rule, its own worker as
+    `sbot-drake transport` builds it), the plant built under `change`: its measures."""
+    from sbot_drake.experiment1.runner import TransportConfig, TransportWorker
+
+    with change():
+        worker = TransportWorker(TransportConfig(profile="3d", workers=1))
+    metrics = worker([(0, seed)])[0].metrics
+    return {name: getattr(metrics, name) for name in ("connected", "success", "assembly_time", "transport_speed",
+                                                       "blocked_waiting")}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--yaw", type=float, nargs="+", default=[45.0, 80.0], metavar="DEG",
+                        help="headings at the start, 90 facing the wall (default 45 80)")
+    parser.add_argument("--duration", type=float, default=10.0, metavar="S", help="simulated seconds (default 10)")
+    parser.add_argument("--network", default=None, metavar="FILE",
+                        help="a network file (network.json, best_genotype.json): its fresh trials in 3d")
+    parser.add_argument("--trials", type=int, default=20, metavar="N", help="with --network: fresh trials (default 20)")
+    parser.add_argument("--end-wheel-mu", type=float, nargs="+", default=[0.0, 0.3], metavar="MU",
+                        help="with --network: the end wheels' friction coefficients to try (default 0 0.3; "
+                             "the model's is WHEEL_FRICTION_3D)")
+    parser.add_argument("--transport-seed", type=int, default=None, metavar="SEED",
+                        help="also Experiment 1's transport trial of this seed in 3d, as it is and changed")
+    parser.add_argument("--swarmbots", action="store_true",
+                        help="also the scripted swarm-bots in 3d, as it is and with frictionless end wheels")
+    args = parser.parse_args()
+    if args.duration <= 4 or not all(0 < yaw < 90 for yaw in args.yaw):
+        parser.error("--duration must exceed 4 s and every --yaw lie strictly between 0 and 90 deg")
+    if args.network is not None and (args.trials < 1 or any(mu < 0 for mu in args.end_wheel_mu)):
+        parser.error("--trials must be at least 1 and every --end-wheel-mu non-negative")
+    cases = [  # (label, profile, the change: a context manager's factory)
+        ("fast", "fast", contextlib.nullcontext),
+        ("fast-wheels", "fast-wheels", contextlib.nullcontext),
+        ("3d", "3d", contextlib.nullcontext),
+        ("3d, end wheels mu 0", "3d", lambda: end_wheel_friction(0.0)),
+        ("3d, end wheels mu 0.3", "3d", lambda: end_wheel_friction(0.3)),
+        ("3d, wall friction 0", "3d", lambda: setting("CONTACT_FRICTION", 0.0)),
+        ("fast-wheels, wall friction 0", "fast-wheels", lambda: setting("CONTACT_FRICTION", 0.0)),
+    ]
+    marks = (2, 3, 4, 6, args.duration)
+    for yaw in args.yaw:
+        print(f"one s-bot at full speed from the origin into a wall at y = 0.3 m, heading {yaw:g} deg "
+              f"(90: facing the wall); heading at {'/'.join(f'{t:g}' for t in marks)} s, speed along the wall "
+              f"over the last {args.duration - 4:g} s, final y of the chassis")
+        for label, profile, change in cases:
+            with change():
+                times, pose = wall_push(profile, yaw, args.duration)
+            at = [min(int(np.searchsorted(times, t)), len(times) - 1) for t in marks]
+            heading = [float(np.degrees(pose[k, 2])) for k in at]
+            k4 = at[2]
+            slide = (pose[-1, 0] - pose[k4, 0]) / (times[-1] - times[k4])
+            print(f"  {label:30s} " + " / ".join(f"{h:5.1f}" for h in heading)
+                  + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
+    if args.transport_seed is not None:
+        print(f"\nExperiment 1's transport trial of seed {args.transport_seed} in 3d (paper's rule)")
+        for label, change in (("as it is", contextlib.nullcontext), ("end wheels mu 0", lambda: end_wheel_friction(0.0)),
+                              ("body-to-body friction 0", lambda: setting("CONTACT_FRICTION", 0.0))):
+            measures = transport_trial(args.transport_seed, change)
+            print(f"  {label:26s} " + ", ".join(f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}"
+                                                for k, v in measures.items()))
+    if args.swarmbots:
+        from sbot_drake.experiment2.swarmbot_mechanics import DURATION, MEASURE_FROM, PATTERNS, pull
+
+        print(f"\nscripted swarm-bots of three in 3d (experiments/swarmbot_pull.py): the centre's speed from "
+              f"{MEASURE_FROM:g} to {DURATION:g} s (m/s), the chassis' headings at {MEASURE_FROM:g} s (deg)")
+        for name, pattern in PATTERNS.items():
+            cells = []
+            for label, change in (("as it is", contextlib.nullcontext), ("end wheels mu 0", lambda: end_wheel_friction(0.0))):
+                with change():
+                    result = pull(pattern, "3d")
+                cells.append(f"{label} {result.speed:.4f} {np.round(result.headings).astype(int).tolist()}")
+            print(f"  {name:18s} " + "; ".join(cells))
+    if args.network is None:
+        return
+    print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in 3d")
+    for mu in (None, *args.end_wheel_mu):
+        summary, fitness = network_trials(args.network, args.trials, mu)
+        label = f"end wheels mu {params.WHEEL_FRICTION_3D:g} (the model)" if mu is None else f"end wheels mu {mu:g}"
+        motion = summary["swarmbot"]
+        print(f"  {label:32s} mean F {summary['mean_fitness']:.3f} ({summary['fitness_se']:.3f}), success "
+              f"{summary['success_rate']:.0%}, phases " + "/".join(f"{v:.0%}" for v in summary["phases"].values())
+              + f", diverged {summary['diverged']}, swarm-bot of three in {motion['trials']} trials"
+              + (f" at {motion['mean_speed']:.3f} m/s" if motion["cycles"] else ""))
+        print(f"    per trial: {fitness}")
+
+
+if __name__ == "__main__":
+    main()
