@@ -7,11 +7,14 @@ friction coefficient, the wall's); with --network, also an evolved network's fre
 of that seed) in 3d as it is, with frictionless end wheels and with frictionless body-to-body
 contacts (params.CONTACT_FRICTION 0); with --swarmbots, the scripted swarm-bots of
 experiments/swarmbot_pull.py (swarmbot_mechanics.PATTERNS) in 3d as it is and with
-frictionless end wheels.
+frictionless end wheels; with --network and --trace SEED, that network's trial of SEED in
+fast-wheels, 3d and 3d with frictionless end wheels: each s-bot's x, y (m), heading (deg) and
+wheel commands (rad/s) every 20 cycles, instead of the fresh trials.
 
     .venv/bin/python experiments/wall_pivot.py [--yaw DEG...] [--duration S]
                                                [--network FILE --trials N --end-wheel-mu MU...]
                                                [--transport-seed SEED] [--swarmbots]
+                                               [--network FILE --trace SEED]
 
 The changes are made for this script alone (the model's functions and constants patched
 while a case is built); the profiles themselves are not changed.
@@ -82,6 +85,41 @@ def network_trials(network: str, trials: int, mu: float | None) -> dict:
     return summarise(outcomes), [round(o.fitness, 6) for o in outcomes]
 
 
+def trace_trial(network: str, seed: int, every: int = 20) -> None:
+    """Print the trial of `seed` of `network` in fast-wheels, 3d and 3d with frictionless end
+    wheels, side by side: per s-bot, x, y, heading and the wheel commands every `every` cycles."""
+    from sbot_drake.experiment2 import corridor
+    from sbot_drake.experiment2.cluster import ClusterCorridor
+    from sbot_drake.experiment2.genotype import load_network
+    from sbot_drake.signals import Command
+
+    parameters, _ = load_network(network)
+    setup = corridor.draw_trial(seed, corridor.ROBOTS)
+    cases = {"fast-wheels": ("fast-wheels", contextlib.nullcontext), "3d": ("3d", contextlib.nullcontext),
+             "3d, end wheels mu 0": ("3d", lambda: end_wheel_friction(0.0))}
+    records = {}
+    for label, (profile, change) in cases.items():
+        with change():
+            cluster = ClusterCorridor(profile)
+        # the cluster's own trial (ClusterCorridor.run), kept whole for its commands
+        cluster.runner.set_zones([(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in setup.zones()])
+        cluster.runner.set_controller_parameter("ctrnn", np.asarray(parameters, dtype=float))
+        records[label] = cluster.runner.run(seed=seed, duration=corridor.CYCLES * params.CONTROL_PERIOD)
+    print(f"\n{network}: trial seed {seed}, x_Gamma {setup.x_gamma:.3f} m; per case: x, y, heading, left, right")
+    for i in range(corridor.ROBOTS):
+        print(f"  s-bot {i}  cycle | " + " | ".join(f"{label:30s}" for label in cases))
+        for k in range(0, corridor.CYCLES + 1, every):
+            cells = []
+            for record in records.values():
+                kk = min(k, len(record.times) - 1)
+                x, y, yaw = record.poses[kk, i, :3]
+                left, right = record.commands[kk, i, Command.LEFT], record.commands[kk, i, Command.RIGHT]
+                cells.append(f"{x:5.2f} {y:4.2f} {np.degrees(yaw):5.0f} {left:5.1f} {right:5.1f}    ")
+            print(f"          {k:5d} | " + " | ".join(cells))
+    for label, record in records.items():
+        print(f"  {label}: final x {np.round(record.poses[-1, :, 0], 2).tolist()}")
+
+
 def transport_trial(seed: int, change) -> dict:
     """Experiment 1's transport trial of `seed` in 3d (the paper's rule, its own worker as
     `sbot-drake transport` builds it), the plant built under `change`: its measures."""
@@ -107,6 +145,8 @@ def main() -> None:
                              "the model's is WHEEL_FRICTION_3D)")
     parser.add_argument("--transport-seed", type=int, default=None, metavar="SEED",
                         help="also Experiment 1's transport trial of this seed in 3d, as it is and changed")
+    parser.add_argument("--trace", type=int, default=None, metavar="SEED",
+                        help="with --network: trace its trial of SEED instead of the fresh trials")
     parser.add_argument("--swarmbots", action="store_true",
                         help="also the scripted swarm-bots in 3d, as it is and with frictionless end wheels")
     args = parser.parse_args()
@@ -157,6 +197,9 @@ def main() -> None:
                 cells.append(f"{label} {result.speed:.4f} {np.round(result.headings).astype(int).tolist()}")
             print(f"  {name:18s} " + "; ".join(cells))
     if args.network is None:
+        return
+    if args.trace is not None:
+        trace_trial(args.network, args.trace)
         return
     print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in 3d")
     for mu in (None, *args.end_wheel_mu):
