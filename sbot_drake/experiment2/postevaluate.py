@@ -27,9 +27,9 @@ the issue) runs on the per-s-bot cluster. (b)-(d) and fig15_trials.csv are in th
 own profile: (b), (c) and the replays on the cluster, fig15_trials.csv in the batched engine.
 With `figures=False` (`--no-figures`) only (a) is made: for a transfer-only post-evaluation
 (`--profiles 3d`), whose (b)-(d) would repeat the network's own post-evaluation's at the cost
-of 2,250 cycles on the cluster (4,500 with the replays) and FIG15_TRIALS trials of 1250 cycles
-in the engine (results.json then has no
-"fig13" and "fig15"; report-ctrnn takes those from the network's own post-evaluation).
+of 2,250 cycles on the cluster (4,500 with the replays) and FIG15_TRIALS trials of 1250
+cycles in the engine. results.json then has no "fig13" and "fig15"; report-ctrnn takes
+those from the network's own post-evaluation.
 Fresh trial seeds come from SeedSequence(seed, spawn_key=(2,)), disjoint from evolution's.
 """
 from __future__ import annotations
