@@ -46,6 +46,7 @@ def end_wheel_friction(mu: float):
 
 @contextlib.contextmanager
 def setting(name: str, value):
+    """params.<name> set to `value` (read by the model's functions when a plant is built)."""
     original = getattr(params, name)
     setattr(params, name, value)
     try:
@@ -55,6 +56,8 @@ def setting(name: str, value):
 
 
 def wall_push(profile: str, yaw_deg: float, duration: float):
+    """(times (s), chassis x, y, yaw (m, m, rad) per control step) of one s-bot driving at
+    full speed from the origin, heading yaw_deg, into a wall along y = 0.3 m."""
     from sbot_drake.scenario import parse_scenario
     from sbot_drake.trial import TrialRunner
 
@@ -70,10 +73,10 @@ robots:
     return record.times, record.poses[:, 0, :3]
 
 
-def network_trials(network: str, trials: int, mu: float | None) -> dict:
+def network_trials(network: str, trials: int, mu: float | None) -> tuple[dict, list[float]]:
     """The post-evaluation's summary (postevaluate.summarise) of the first `trials` fresh
     trials (seed 0, as `postevaluate-ctrnn`'s) of `network` on the 3d cluster, its end wheels'
-    friction coefficient `mu` (None: the model's own, WHEEL_FRICTION_3D)."""
+    friction coefficient `mu` (None: the model's own, WHEEL_FRICTION_3D), and each trial's fitness."""
     from sbot_drake.experiment2.cluster import ClusterCorridor
     from sbot_drake.experiment2.genotype import load_network
     from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
