@@ -55,6 +55,18 @@ def setting(name: str, value):
         setattr(params, name, original)
 
 
+AS_IT_IS = contextlib.nullcontext  # the case's change: none
+
+
+def no_end_wheel_friction():
+    return end_wheel_friction(0.0)
+
+
+def no_body_friction():
+    """Body-to-body and body-to-wall contacts without friction (params.CONTACT_FRICTION 0)."""
+    return setting("CONTACT_FRICTION", 0.0)
+
+
 def wall_push(profile: str, yaw_deg: float, duration: float):
     """(times (s), chassis x, y, yaw (m, m, rad) per control step) of one s-bot driving at
     full speed from the origin, heading yaw_deg, into a wall along y = 0.3 m."""
@@ -82,7 +94,7 @@ def network_trials(network: str, trials: int, mu: float | None) -> tuple[dict, l
     from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
 
     parameters, _ = load_network(network)
-    with contextlib.nullcontext() if mu is None else end_wheel_friction(mu):
+    with AS_IT_IS() if mu is None else end_wheel_friction(mu):
         cluster = ClusterCorridor("3d")  # the plant is built here, with the change
     outcomes = [cluster.run(parameters, seed) for seed in fresh_seeds(0, trials)]
     return summarise(outcomes), [round(o.fitness, 6) for o in outcomes]
@@ -98,16 +110,13 @@ def trace_trial(network: str, seed: int, every: int = 20) -> None:
 
     parameters, _ = load_network(network)
     setup = corridor.draw_trial(seed, corridor.ROBOTS)
-    cases = {"fast-wheels": ("fast-wheels", contextlib.nullcontext), "3d": ("3d", contextlib.nullcontext),
-             "3d, end wheels mu 0": ("3d", lambda: end_wheel_friction(0.0))}
+    cases = {"fast-wheels": ("fast-wheels", AS_IT_IS), "3d": ("3d", AS_IT_IS),
+             "3d, end wheels mu 0": ("3d", no_end_wheel_friction)}
     records = {}
     for label, (profile, change) in cases.items():
         with change():
             cluster = ClusterCorridor(profile)
-        # the cluster's own trial (ClusterCorridor.run), kept whole for its commands
-        cluster.runner.set_zones([(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in setup.zones()])
-        cluster.runner.set_controller_parameter("ctrnn", np.asarray(parameters, dtype=float))
-        records[label] = cluster.runner.run(seed=seed, duration=corridor.CYCLES * params.CONTROL_PERIOD)
+        records[label] = cluster.record(parameters, seed)  # the whole record, for its commands
     print(f"\n{network}: trial seed {seed}, x_Gamma {setup.x_gamma:.3f} m; per case: x, y, heading, left, right")
     for i in range(corridor.ROBOTS):
         print(f"  s-bot {i}  cycle | " + " | ".join(f"{label:30s}" for label in cases))
@@ -158,13 +167,13 @@ def main() -> None:
     if args.network is not None and (args.trials < 1 or any(mu < 0 for mu in args.end_wheel_mu)):
         parser.error("--trials must be at least 1 and every --end-wheel-mu non-negative")
     cases = [  # (label, profile, the change: a context manager's factory)
-        ("fast", "fast", contextlib.nullcontext),
-        ("fast-wheels", "fast-wheels", contextlib.nullcontext),
-        ("3d", "3d", contextlib.nullcontext),
-        ("3d, end wheels mu 0", "3d", lambda: end_wheel_friction(0.0)),
+        ("fast", "fast", AS_IT_IS),
+        ("fast-wheels", "fast-wheels", AS_IT_IS),
+        ("3d", "3d", AS_IT_IS),
+        ("3d, end wheels mu 0", "3d", no_end_wheel_friction),
         ("3d, end wheels mu 0.3", "3d", lambda: end_wheel_friction(0.3)),
-        ("3d, wall friction 0", "3d", lambda: setting("CONTACT_FRICTION", 0.0)),
-        ("fast-wheels, wall friction 0", "fast-wheels", lambda: setting("CONTACT_FRICTION", 0.0)),
+        ("3d, wall friction 0", "3d", no_body_friction),
+        ("fast-wheels, wall friction 0", "fast-wheels", no_body_friction),
     ]
     marks = (2, 3, 4, 6, args.duration)
     for yaw in args.yaw:
@@ -182,8 +191,8 @@ def main() -> None:
                   + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
     if args.transport_seed is not None:
         print(f"\nExperiment 1's transport trial of seed {args.transport_seed} in 3d (paper's rule)")
-        for label, change in (("as it is", contextlib.nullcontext), ("end wheels mu 0", lambda: end_wheel_friction(0.0)),
-                              ("body-to-body friction 0", lambda: setting("CONTACT_FRICTION", 0.0))):
+        for label, change in (("as it is", AS_IT_IS), ("end wheels mu 0", no_end_wheel_friction),
+                              ("body-to-body friction 0", no_body_friction)):
             measures = transport_trial(args.transport_seed, change)
             print(f"  {label:26s} " + ", ".join(f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}"
                                                 for k, v in measures.items()))
@@ -194,7 +203,7 @@ def main() -> None:
               f"{MEASURE_FROM:g} to {DURATION:g} s (m/s), the chassis' headings at {MEASURE_FROM:g} s (deg)")
         for name, pattern in PATTERNS.items():
             cells = []
-            for label, change in (("as it is", contextlib.nullcontext), ("end wheels mu 0", lambda: end_wheel_friction(0.0))):
+            for label, change in (("as it is", AS_IT_IS), ("end wheels mu 0", no_end_wheel_friction)):
                 with change():
                     result = pull(pattern, "3d")
                 cells.append(f"{label} {result.speed:.4f} {np.round(result.headings).astype(int).tolist()}")

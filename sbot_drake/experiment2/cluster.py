@@ -49,14 +49,25 @@ class ClusterCorridor:
         self.n = robots
         self.runner = TrialRunner(cluster_scenario(profile))
 
-    def run(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None) -> TrialOutcome:
-        """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
-        (the seed's: low from x_Gamma). The outcome's trace has x, y, yaw (chassis heading,
-        rad, wrapped), e, grips, speaker and gamma per cycle, as the batched engine's."""
+    def _prepare(self, parameters, seed: int, zones):
+        """Set the trial's zones (`zones`, or the seed's) and network; (its setup, the zones)."""
         setup = corridor.draw_trial(seed, self.n)
         areas = setup.zones() if zones is None else zones
         self.runner.set_zones([(a, b, -1.0, params.CORRIDOR_WIDTH + 1.0, t) for a, b, t in areas])
         self.runner.set_controller_parameter("ctrnn", np.asarray(parameters, dtype=float))
+        return setup, areas
+
+    def record(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None):
+        """The same trial as `run`, as the TrialRunner's whole record (poses, commands, gripper,
+        events per control step), for analyses that need more than the outcome's trace."""
+        self._prepare(parameters, seed, zones)
+        return self.runner.run(seed=seed, duration=cycles * params.CONTROL_PERIOD)
+
+    def run(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None) -> TrialOutcome:
+        """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
+        (the seed's: low from x_Gamma). The outcome's trace has x, y, yaw (chassis heading,
+        rad, wrapped), e, grips, speaker and gamma per cycle, as the batched engine's."""
+        setup, areas = self._prepare(parameters, seed, zones)
         strengths = []
         controllers = [s.controller for s in self.runner.simulation.sbots]
 
