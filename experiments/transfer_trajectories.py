@@ -80,18 +80,10 @@ def wall_slide(profile: str, yaw_deg: float) -> tuple[float, float, np.ndarray]:
     """(speed along the wall from 3 to 6 s (m/s), final heading (deg), mean noise-free
     traction inputs N1-N4 over the last second) of one s-bot driving at full speed from the
     origin towards a wall at y = 0.3 m, heading yaw_deg."""
-    from sbot_drake.scenario import parse_scenario
+    from sbot_drake.scenario import wall_push
     from sbot_drake.trial import TrialRunner
 
-    text = f"""
-profile: {profile}
-duration: 6
-noise: false
-walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
-robots:
-  - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
-"""
-    record = TrialRunner(parse_scenario(text, "<wall slide>"), record=("traction4",)).run()
+    record = TrialRunner(wall_push(profile, yaw_deg, 6.0), record=("traction4",)).run()
     pose, times = record.poses[:, 0, :3], record.times
     k = int(np.searchsorted(times, 3.0))
     traction = np.asarray(record.signals["traction4"])[times >= times[-1] - 1.0, 0].mean(axis=0)

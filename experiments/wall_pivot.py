@@ -16,32 +16,16 @@ wheel commands (rad/s) every 20 cycles, instead of the fresh trials.
                                                [--transport-seed SEED] [--swarmbots]
                                                [--network FILE --trace SEED]
 
-The changes are made for this script alone (the model's functions and constants patched
-while a case is built); the profiles themselves are not changed.
+The changes are made for this script alone (a constant of sbot_drake.params set while a
+case's plant is built: END_WHEEL_FRICTION_3D, CONTACT_FRICTION); the profiles themselves are
+not changed.
 """
 import argparse
 import contextlib
 
 import numpy as np
 
-from sbot_drake import models, params
-
-
-@contextlib.contextmanager
-def end_wheel_friction(mu: float):
-    """3d's end wheels with friction coefficient mu instead of WHEEL_FRICTION_3D."""
-    original = models._collision
-
-    def collision(name, *args):
-        if name == "end_wheel":
-            args = (args[0], args[1], mu, *args[3:])
-        return original(name, *args)
-
-    models._collision = collision
-    try:
-        yield
-    finally:
-        models._collision = original
+from sbot_drake import params
 
 
 @contextlib.contextmanager
@@ -58,6 +42,11 @@ def setting(name: str, value):
 AS_IT_IS = contextlib.nullcontext  # the case's change: none
 
 
+def end_wheel_friction(mu: float):
+    """3d's end wheels with friction coefficient mu instead of END_WHEEL_FRICTION_3D."""
+    return setting("END_WHEEL_FRICTION_3D", mu)
+
+
 def no_end_wheel_friction():
     return end_wheel_friction(0.0)
 
@@ -70,18 +59,10 @@ def no_body_friction():
 def wall_push(profile: str, yaw_deg: float, duration: float):
     """(times (s), chassis x, y, yaw (m, m, rad) per control step) of one s-bot driving at
     full speed from the origin, heading yaw_deg, into a wall along y = 0.3 m."""
-    from sbot_drake.scenario import parse_scenario
+    from sbot_drake.scenario import wall_push as scenario
     from sbot_drake.trial import TrialRunner
 
-    text = f"""
-profile: {profile}
-duration: {duration}
-noise: false
-walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
-robots:
-  - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
-"""
-    record = TrialRunner(parse_scenario(text, "<wall push>")).run()
+    record = TrialRunner(scenario(profile, yaw_deg, duration)).run()
     return record.times, record.poses[:, 0, :3]
 
 
@@ -154,7 +135,7 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=20, metavar="N", help="with --network: fresh trials (default 20)")
     parser.add_argument("--end-wheel-mu", type=float, nargs="+", default=[0.0, 0.3], metavar="MU",
                         help="with --network: the end wheels' friction coefficients to try (default 0 0.3; "
-                             "the model's is WHEEL_FRICTION_3D)")
+                             "the model's is END_WHEEL_FRICTION_3D)")
     parser.add_argument("--transport-seed", type=int, default=None, metavar="SEED",
                         help="also Experiment 1's transport trial of this seed in 3d, as it is and changed")
     parser.add_argument("--trace", type=int, default=None, metavar="SEED",
@@ -216,7 +197,7 @@ def main() -> None:
     print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in 3d")
     for mu in (None, *args.end_wheel_mu):
         summary, fitness = network_trials(args.network, args.trials, mu)
-        label = f"end wheels mu {params.WHEEL_FRICTION_3D:g} (the model)" if mu is None else f"end wheels mu {mu:g}"
+        label = f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)" if mu is None else f"end wheels mu {mu:g}"
         motion = summary["swarmbot"]
         print(f"  {label:32s} mean F {summary['mean_fitness']:.3f} ({summary['fitness_se']:.3f}), success "
               f"{summary['success_rate']:.0%}, phases " + "/".join(f"{v:.0%}" for v in summary["phases"].values())

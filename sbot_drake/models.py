@@ -197,17 +197,18 @@ def _chassis_visuals() -> str:
     )
 
 
-def _wheel(link: str, collision: str, x: float, side: int, radius: float, mass: float, clearance: float) -> str:
+def _wheel(link: str, collision: str, x: float, side: int, radius: float, mass: float, clearance: float,
+           mu: float) -> str:
     """One wheel of the 3d (or wheels) s-bot's treels: its link (x m ahead of the axle, on the
     left (side 1) or right (-1) treel's contact line, its lowest point `clearance` m above the
-    chassis frame's origin, on the floor; below it if negative), an ellipsoid of the wheel's radius and half its width, and its revolute
-    joint about the chassis' y axis."""
+    chassis frame's origin, on the floor; below it if negative), an ellipsoid of the wheel's
+    radius and half its width with friction coefficient mu, and its revolute joint about the
+    chassis' y axis."""
     return (
         f'<link name="{link}">{_pose(x=x, y=side * params.AXLE_TRACK / 2, z=radius + clearance)}'
         + _cylinder_inertial(mass, radius, params.WHEEL_WIDTH, 0.0, roll=math.pi / 2)
         + _visual("wheel", _cylinder(radius, params.WHEEL_WIDTH), _pose(roll=math.pi / 2), DARK)
-        + _collision(collision, _ellipsoid(radius, params.WHEEL_WIDTH / 2, radius), _pose(), params.WHEEL_FRICTION_3D,
-                     params.WHEEL_STIFFNESS_3D)
+        + _collision(collision, _ellipsoid(radius, params.WHEEL_WIDTH / 2, radius), _pose(), mu, params.WHEEL_STIFFNESS_3D)
         + "</link>"
         + _joint(f"{link}_joint", "revolute", "chassis", link, (0, 1, 0))
     )
@@ -227,7 +228,7 @@ def sbot_sdf(profile: str) -> str:
         chassis_mass = params.CHASSIS_MASS - 2 * params.WHEEL_MASS
         base = _planar_base("chassis") + "".join(
             _wheel(axle_wheel_link(side), "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS,
-                   -params.PLANAR_WHEEL_SINK)
+                   -params.PLANAR_WHEEL_SINK, params.WHEEL_FRICTION_3D)
             for side, sign in TREEL_SIDES
         )
     elif profile == "3d":
@@ -241,11 +242,13 @@ def sbot_sdf(profile: str) -> str:
         # still driving, when it tilts (pressed into a wall, pulled, accelerating). world.py
         # lets every wheel touch only the floor.
         base = "".join(
-            _wheel(axle_wheel_link(side), "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS, 0.0)
+            _wheel(axle_wheel_link(side), "wheel", 0.0, sign, params.WHEEL_RADIUS, params.WHEEL_MASS, 0.0,
+                   params.WHEEL_FRICTION_3D)
             for side, sign in TREEL_SIDES
         ) + "".join(
             _wheel(end_wheel_link(side, end), "end_wheel", ahead * params.END_WHEEL_OFFSET, sign,
-                   params.END_WHEEL_RADIUS, params.END_WHEEL_MASS, params.END_WHEEL_CLEARANCE)
+                   params.END_WHEEL_RADIUS, params.END_WHEEL_MASS, params.END_WHEEL_CLEARANCE,
+                   params.END_WHEEL_FRICTION_3D)
             for side, sign in TREEL_SIDES
             for end, ahead in TREEL_ENDS
         )

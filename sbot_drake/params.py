@@ -71,6 +71,9 @@ WHEEL_FRICTION_3D = 1.0  # [choice] 3d profile only: the wheels' own mu; against
 #   0.6 Drake's combination 2 mu_a mu_b / (mu_a + mu_b) gives 0.75, so that, as in the planar
 #   model, the motor's force limit (3.88 N) bounds the push before the wheels slip (at
 #   0.75 x 6.47 N = 4.85 N; at 0.6 the two would coincide)
+END_WHEEL_FRICTION_3D = WHEEL_FRICTION_3D  # [choice] 3d profile: the end wheels' mu, the
+#   axle wheels' (one rubber track along its length; docs/CHOICES.md, "3d profile", and
+#   experiments/wall_pivot.py, which varies it: pressed into a wall, it is what resists turning)
 PREY_MASS = 2.310  # kg [paper] Sec. 4.1
 PREY_FRICTION = TRACTION_FRICTION  # [choice] same floor: the prey resists like 3.5 s-bots
 #   (2.31 / 0.66 = 3.5), so three cannot move it and four can [paper Sec. 4.1]

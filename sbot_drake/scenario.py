@@ -324,6 +324,22 @@ def load_scenario(path: str | Path) -> Scenario:
     return parse_scenario(path.read_text(), str(path))
 
 
+def wall_push(profile: str, yaw_deg: float, duration: float, wall_y: float = 0.3) -> Scenario:
+    """One s-bot at the origin, heading yaw_deg (deg; 90 faces the wall), both wheels at full
+    speed (WHEEL_SPEED_LIMIT) for `duration` s towards a wall along y = wall_y (m, from x = -1
+    to 3 m), without noise: how an s-bot turns and slides while pressed into a wall
+    (tests/test_profiles.py, experiments/wall_pivot.py and transfer_trajectories.py)."""
+    speed = params.WHEEL_SPEED_LIMIT
+    return parse_scenario(f"""
+profile: {profile}
+duration: {duration}
+noise: false
+walls: [{{x0: -1, y0: {wall_y}, x1: 3, y1: {wall_y}}}]
+robots:
+  - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: {speed}, right: {speed}}}]}}}}
+""", f"<wall push, {profile}, {yaw_deg} deg>")
+
+
 def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:
     if isinstance(spec, Modular):
         if spec.start_rule not in START_RULES:

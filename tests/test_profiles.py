@@ -11,6 +11,7 @@ from pydrake.geometry import Role
 
 from conftest import GRIP_DISTANCE, V_MAX, distance, mean_speed, pulling_pairs, run_script, scenario, step, turned, wrap
 from sbot_drake import params
+from sbot_drake.scenario import wall_push
 from sbot_drake.trial import TrialRunner
 
 PROFILES = ("planar", "fast", "fast-wheels", "3d")
@@ -154,14 +155,8 @@ def test_wheels_push_a_wall_with_the_drives_full_force(profile, yaw_deg):
 def _heading_pressed_into_a_wall(profile: str) -> float:
     """The heading (deg; 90 faces the wall) after 6 s of an s-bot driving at full speed from
     the origin, heading 45 deg, into a wall along y = 0.3 m (it meets it at about 2 s)."""
-    _, record = run_script(f"""
-        profile: {profile}
-        duration: 6
-        noise: false
-        walls: [{{x0: -1, y0: 0.3, x1: 3, y1: 0.3}}]
-        robots:
-          - {{x: 0, y: 0, yaw_deg: 45, controller: {{schedule: [{{t: 0, left: 6.5, right: 6.5}}]}}}}
-    """)
+    record = TrialRunner(wall_push(profile, 45, 6.0)).run()
+    assert record.ok, record.failure
     return math.degrees(record.poses[-1, 0, 2])
 
 
@@ -170,13 +165,9 @@ def test_3d_end_wheels_resist_turning_while_pressed_into_a_wall(monkeypatch):
     # two wheels more slowly); 3d tilts onto its back end wheels and must skid them sideways
     # to turn, so it hardly turns. With frictionless end wheels it turns as fast does: the
     # end wheels are what hold it (docs/EXPERIMENT2_NOTES.md, section 9).
-    from sbot_drake import models
-
     headings = {profile: _heading_pressed_into_a_wall(profile) for profile in ("fast", "fast-wheels", "3d")}
     assert headings["fast"] > 89 and 70 < headings["fast-wheels"] < 85 and headings["3d"] < 60
-    collision = models._collision
-    monkeypatch.setattr(models, "_collision", lambda name, geometry, pose, mu, *rest: collision(
-        name, geometry, pose, 0.0 if name == "end_wheel" else mu, *rest))
+    monkeypatch.setattr(params, "END_WHEEL_FRICTION_3D", 0.0)
     assert _heading_pressed_into_a_wall("3d") > 89
 
 
