@@ -7,13 +7,15 @@ friction coefficient, the wall's); with --network, also an evolved network's fre
 of that seed) in 3d as it is, with frictionless end wheels and with frictionless body-to-body
 contacts (params.CONTACT_FRICTION 0); with --swarmbots, the scripted swarm-bots of
 experiments/swarmbot_pull.py (swarmbot_mechanics.PATTERNS) in 3d as it is and with
-frictionless end wheels; with --network and --trace SEED, that network's trial of SEED in
+frictionless end wheels; with --time-steps, the wall push in fast, fast-wheels, 3d and 3d
+with frictionless end wheels at other plant time steps (how much of the turn is SAP's
+friction creep, which grows with the step); with --network and --trace SEED, that network's trial of SEED in
 fast-wheels, 3d and 3d with frictionless end wheels: each s-bot's x, y (m), heading (deg) and
 wheel commands (rad/s) every 20 cycles, instead of the fresh trials.
 
     .venv/bin/python experiments/wall_pivot.py [--yaw DEG...] [--duration S]
                                                [--network FILE --trials N --end-wheel-mu MU...]
-                                               [--transport-seed SEED] [--swarmbots]
+                                               [--time-steps DT...] [--transport-seed SEED] [--swarmbots]
                                                [--network FILE --trace SEED]
 
 The changes are made for this script alone (a constant of sbot_drake.params set while a
@@ -26,6 +28,7 @@ import contextlib
 import numpy as np
 
 from sbot_drake import params
+from sbot_drake.scenario import PROFILES
 
 
 @contextlib.contextmanager
@@ -56,14 +59,35 @@ def no_body_friction():
     return setting("CONTACT_FRICTION", 0.0)
 
 
-def wall_push(profile: str, yaw_deg: float, duration: float):
+def wall_push(profile: str, yaw_deg: float, duration: float, time_step: float | None = None):
     """(times (s), chassis x, y, yaw (m, m, rad) per control step) of one s-bot driving at
-    full speed from the origin, heading yaw_deg, into a wall along y = 0.3 m."""
+    full speed from the origin, heading yaw_deg, into a wall along y = 0.3 m; with
+    `time_step` (s), the profile's plant at that step instead of its own. RuntimeError if
+    the trial diverged."""
     from sbot_drake.scenario import wall_push as scenario
     from sbot_drake.trial import TrialRunner
 
-    record = TrialRunner(scenario(profile, yaw_deg, duration)).run()
+    record = TrialRunner(scenario(profile, yaw_deg, duration, time_step=time_step)).run()
+    if not record.ok:
+        raise RuntimeError(record.failure)
     return record.times, record.poses[:, 0, :3]
+
+
+def wall_push_row(label: str, profile: str, change, yaw_deg: float, duration: float, marks: tuple,
+                  time_step: float | None = None, width: int = 30) -> str:
+    """One line of the wall-push table: the heading (deg) at each of `marks` (s), the speed
+    along the wall (m/s) from 4 s on and the chassis' final y (m), the plant built under `change`."""
+    try:
+        with change():
+            times, pose = wall_push(profile, yaw_deg, duration, time_step)
+    except RuntimeError as failure:  # a diverged trial: reported, not kept
+        return f"  {label:{width}s} diverged: {failure}"
+    at = [min(int(np.searchsorted(times, t)), len(times) - 1) for t in marks]
+    heading = [float(np.degrees(pose[k, 2])) for k in at]
+    k4 = int(np.searchsorted(times, 4.0))
+    slide = (pose[-1, 0] - pose[k4, 0]) / (times[-1] - times[k4])
+    return (f"  {label:{width}s} " + " / ".join(f"{h:5.1f}" for h in heading)
+            + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
 
 
 def network_trials(network: str, trials: int, mu: float | None) -> tuple[dict, list[float]]:
@@ -140,11 +164,16 @@ def main() -> None:
                         help="also Experiment 1's transport trial of this seed in 3d, as it is and changed")
     parser.add_argument("--trace", type=int, default=None, metavar="SEED",
                         help="with --network: trace its trial of SEED instead of the fresh trials")
+    parser.add_argument("--time-steps", type=float, nargs="+", default=[], metavar="DT",
+                        help="also the wall push in fast, fast-wheels, 3d and 3d with frictionless end "
+                             "wheels at each of these plant time steps (s, at most the 0.1 s control period)")
     parser.add_argument("--swarmbots", action="store_true",
                         help="also the scripted swarm-bots in 3d, as it is and with frictionless end wheels")
     args = parser.parse_args()
     if args.duration <= 4 or not all(0 < yaw < 90 for yaw in args.yaw):
         parser.error("--duration must exceed 4 s and every --yaw lie strictly between 0 and 90 deg")
+    if not all(0 < dt <= 0.1 for dt in args.time_steps):
+        parser.error("every --time-steps value must lie in (0, 0.1] s")
     if args.network is not None and (args.trials < 1 or any(mu < 0 for mu in args.end_wheel_mu)):
         parser.error("--trials must be at least 1 and every --end-wheel-mu non-negative")
     cases = [  # (label, profile, the change: a context manager's factory)
@@ -162,14 +191,14 @@ def main() -> None:
               f"(90: facing the wall); heading at {'/'.join(f'{t:g}' for t in marks)} s, speed along the wall "
               f"over the last {args.duration - 4:g} s, final y of the chassis")
         for label, profile, change in cases:
-            with change():
-                times, pose = wall_push(profile, yaw, args.duration)
-            at = [min(int(np.searchsorted(times, t)), len(times) - 1) for t in marks]
-            heading = [float(np.degrees(pose[k, 2])) for k in at]
-            k4 = at[2]
-            slide = (pose[-1, 0] - pose[k4, 0]) / (times[-1] - times[k4])
-            print(f"  {label:30s} " + " / ".join(f"{h:5.1f}" for h in heading)
-                  + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
+            print(wall_push_row(label, profile, change, yaw, args.duration, marks))
+    for yaw in args.yaw if args.time_steps else ():
+        print(f"the same at {yaw:g} deg with the plant's time step changed (fast's and fast-wheels' own: "
+              f"{PROFILES['fast'][0]:g} s; 3d's: {PROFILES['3d'][0]:g} s)")
+        for label, profile, change in cases[:4]:
+            for time_step in args.time_steps:
+                print(wall_push_row(f"{label}, dt {time_step:g} s", profile, change, yaw, args.duration, marks,
+                                    time_step, width=32))
     if args.transport_seed is not None:
         print(f"\nExperiment 1's transport trial of seed {args.transport_seed} in 3d (paper's rule)")
         for label, change in (("as it is", AS_IT_IS), ("end wheels mu 0", no_end_wheel_friction),

@@ -324,20 +324,24 @@ def load_scenario(path: str | Path) -> Scenario:
     return parse_scenario(path.read_text(), str(path))
 
 
-def wall_push(profile: str, yaw_deg: float, duration: float, wall_y: float = 0.3) -> Scenario:
+def wall_push(profile: str, yaw_deg: float, duration: float, wall_y: float = 0.3,
+              time_step: Optional[float] = None) -> Scenario:
     """One s-bot at the origin, heading yaw_deg (deg; 90 faces the wall), both wheels at full
     speed (WHEEL_SPEED_LIMIT) for `duration` s towards a wall along y = wall_y (m, from x = -1
     to 3 m), without noise: how an s-bot turns and slides while pressed into a wall
-    (tests/test_profiles.py, experiments/wall_pivot.py and transfer_trajectories.py)."""
+    (tests/test_profiles.py, experiments/wall_pivot.py and transfer_trajectories.py). With
+    `time_step` (s), the profile's plant at that step instead of its own."""
     speed = params.WHEEL_SPEED_LIMIT
+    step = "" if time_step is None else f"plant_config: {{time_step: {time_step!r}}}\n"
+    label = f"<wall push, {profile}, {yaw_deg} deg" + ("" if time_step is None else f", dt {time_step} s") + ">"
     return parse_scenario(f"""
 profile: {profile}
-duration: {duration}
+{step}duration: {duration}
 noise: false
 walls: [{{x0: -1, y0: {wall_y}, x1: 3, y1: {wall_y}}}]
 robots:
   - {{x: 0, y: 0, yaw_deg: {yaw_deg}, controller: {{schedule: [{{t: 0, left: {speed}, right: {speed}}}]}}}}
-""", f"<wall push, {profile}, {yaw_deg} deg>")
+""", label)
 
 
 def _check_controller(spec: ControllerSpec, where: str, source: str) -> None:

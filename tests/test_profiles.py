@@ -152,10 +152,11 @@ def test_wheels_push_a_wall_with_the_drives_full_force(profile, yaw_deg):
     assert np.ptp(push) < 0.05
 
 
-def _heading_pressed_into_a_wall(profile: str) -> float:
+def _heading_pressed_into_a_wall(profile: str, time_step: float | None = None) -> float:
     """The heading (deg; 90 faces the wall) after 6 s of an s-bot driving at full speed from
-    the origin, heading 45 deg, into a wall along y = 0.3 m (it meets it at about 2 s)."""
-    record = TrialRunner(wall_push(profile, 45, 6.0)).run()
+    the origin, heading 45 deg, into a wall along y = 0.3 m (it meets it at about 2 s); with
+    `time_step` (s), the profile's plant at that step."""
+    record = TrialRunner(wall_push(profile, 45, 6.0, time_step=time_step)).run()
     assert record.ok, record.failure
     return math.degrees(record.poses[-1, 0, 2])
 
@@ -169,6 +170,17 @@ def test_3d_end_wheels_resist_turning_while_pressed_into_a_wall(monkeypatch):
     assert headings["fast"] > 89 and 70 < headings["fast-wheels"] < 85 and headings["3d"] < 60
     monkeypatch.setattr(params, "END_WHEEL_FRICTION_3D", 0.0)
     assert _heading_pressed_into_a_wall("3d") > 89
+
+
+def test_fast_wheels_turn_at_a_wall_is_mostly_friction_creep_of_its_step():
+    # fast-wheels' turn towards a wall it is pressed into shrinks with the plant's step
+    # (76.3 deg after 6 s at its own 0.1 s, 60.2 at 3d's 0.01 s, 55.7 at 0.001 s): most of it
+    # is SAP's regularised friction creeping, which grows with the step. fast's turn is its
+    # servos' sideways give, the same at any step (docs/EXPERIMENT2_NOTES.md, section 9;
+    # experiments/wall_pivot.py --time-steps).
+    assert _heading_pressed_into_a_wall("fast-wheels") > 70
+    assert _heading_pressed_into_a_wall("fast-wheels", time_step=0.01) < 65
+    assert _heading_pressed_into_a_wall("fast", time_step=0.01) > 89
 
 
 def test_3d_long_spin_keeps_a_steady_heading():
