@@ -9,17 +9,21 @@ contacts (params.CONTACT_FRICTION 0); with --swarmbots, the scripted swarm-bots 
 experiments/swarmbot_pull.py (swarmbot_mechanics.PATTERNS) in 3d as it is and with
 frictionless end wheels; with --time-steps, the wall push in fast, fast-wheels, 3d and 3d
 with frictionless end wheels at other plant time steps (how much of the turn is SAP's
-friction creep, which grows with the step); with --network and --trace SEED, that network's trial of SEED in
+friction creep, which grows with the step); with --wheel-mass or --drive-inertia, the wall
+push in fast-wheels and 3d with heavier axle wheels or a drive train's reflected inertia
+(the creep's regularisation scales with the wheel's lightness); with --network and --trace SEED, that network's trial of SEED in
 fast-wheels, 3d and 3d with frictionless end wheels: each s-bot's x, y (m), heading (deg) and
 wheel commands (rad/s) every 20 cycles, instead of the fresh trials.
 
     .venv/bin/python experiments/wall_pivot.py [--yaw DEG...] [--duration S]
                                                [--network FILE --trials N --end-wheel-mu MU...]
-                                               [--time-steps DT...] [--transport-seed SEED] [--swarmbots]
+                                               [--time-steps DT...] [--wheel-mass KG...] [--drive-inertia KG...]
+                                               [--transport-seed SEED] [--swarmbots]
                                                [--network FILE --trace SEED]
 
 The changes are made for this script alone (a constant of sbot_drake.params set while a
-case's plant is built: END_WHEEL_FRICTION_3D, CONTACT_FRICTION); the profiles themselves are
+case's plant is built: END_WHEEL_FRICTION_3D, CONTACT_FRICTION, WHEEL_MASS,
+DRIVE_ROTOR_INERTIA); the profiles themselves are
 not changed.
 """
 import argparse
@@ -167,6 +171,12 @@ def main() -> None:
     parser.add_argument("--time-steps", type=float, nargs="+", default=[], metavar="DT",
                         help="also the wall push in fast, fast-wheels, 3d and 3d with frictionless end "
                              "wheels at each of these plant time steps (s, at most the 0.1 s control period)")
+    parser.add_argument("--wheel-mass", type=float, nargs="+", default=[], metavar="KG",
+                        help="also the wall push in fast-wheels and 3d with each axle wheel this heavy "
+                             "(at most 0.15 kg: the chassis keeps the total)")
+    parser.add_argument("--drive-inertia", type=float, nargs="+", default=[], metavar="KG",
+                        help="also the wall push in fast-wheels and 3d with the drive's reflected inertia "
+                             "worth this mass at each axle wheel's rim")
     parser.add_argument("--swarmbots", action="store_true",
                         help="also the scripted swarm-bots in 3d, as it is and with frictionless end wheels")
     args = parser.parse_args()
@@ -174,6 +184,8 @@ def main() -> None:
         parser.error("--duration must exceed 4 s and every --yaw lie strictly between 0 and 90 deg")
     if not all(0 < dt <= 0.1 for dt in args.time_steps):
         parser.error("every --time-steps value must lie in (0, 0.1] s")
+    if not all(0 < m <= 0.15 for m in args.wheel_mass) or any(m < 0 for m in args.drive_inertia):
+        parser.error("every --wheel-mass must lie in (0, 0.15] kg and every --drive-inertia be non-negative")
     if args.network is not None and (args.trials < 1 or any(mu < 0 for mu in args.end_wheel_mu)):
         parser.error("--trials must be at least 1 and every --end-wheel-mu non-negative")
     cases = [  # (label, profile, the change: a context manager's factory)
@@ -199,6 +211,18 @@ def main() -> None:
             for time_step in args.time_steps:
                 print(wall_push_row(f"{label}, dt {time_step:g} s", profile, change, yaw, args.duration, marks,
                                     time_step, width=32))
+    for name, values, unit, change in (
+            ("axle wheels' mass (params.WHEEL_MASS; the chassis keeps the total)", args.wheel_mass, "kg",
+             lambda value: setting("WHEEL_MASS", value)),
+            ("drive's reflected inertia, as a mass at the rim (params.DRIVE_ROTOR_INERTIA = M r^2)",
+             args.drive_inertia, "kg", lambda value: setting("DRIVE_ROTOR_INERTIA", value * params.WHEEL_RADIUS**2))):
+        for yaw in args.yaw if values else ():
+            print(f"the same at {yaw:g} deg with the {name} changed (the models': WHEEL_MASS "
+                  f"{params.WHEEL_MASS:g} kg, DRIVE_ROTOR_INERTIA {params.DRIVE_ROTOR_INERTIA:g} kg m^2)")
+            for profile in ("fast-wheels", "3d"):
+                for value in values:
+                    print(wall_push_row(f"{profile}, {value:g} {unit}", profile, lambda: change(value), yaw,
+                                        args.duration, marks, width=32))
     if args.transport_seed is not None:
         print(f"\nExperiment 1's transport trial of seed {args.transport_seed} in 3d (paper's rule)")
         for label, change in (("as it is", AS_IT_IS), ("end wheels mu 0", no_end_wheel_friction),

@@ -44,6 +44,11 @@ DRIVE_FORCE_LIMIT = TRACTION_FRICTION * SBOT_MASS * GRAVITY  # 3.88 N: the most 
 # together in one direction settle near 55% of top speed [paper Sec. 4.3]:
 # 6 K_v (0.45 v_max) = F_prey  =>  K_v = F_prey / (6 * 0.45 * v_max).
 WHEEL_MASS = 0.02  # kg [choice] 3d profile: each driven wheel, part of CHASSIS_MASS
+DRIVE_ROTOR_INERTIA = 0.0  # kg m^2 [choice] wheel profiles: the reflected inertia of each axle
+#   wheel's motor and gears (JointActuator rotor inertia, gear ratio 1); none. SAP regularises
+#   friction by max(stiction tolerance, mu sigma w_t n0), w_t from the wheel's light rolling
+#   direction, so a heavier drive train creeps less at walls (experiments/wall_pivot.py
+#   --drive-inertia; docs/EXPERIMENT2_NOTES.md, section 9); unchanged until re-measured
 WHEEL_WIDTH = 0.015  # m [choice] 3d profile: the wheel's width; its collision shape is an
 #   ellipsoid of radii (WHEEL_RADIUS, WHEEL_WIDTH / 2, WHEEL_RADIUS), so it reaches 0.0577 m
 #   from the centre, inside the 0.058 m body (a sphere of the wheel's radius reached 0.073 m

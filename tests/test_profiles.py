@@ -172,15 +172,18 @@ def test_3d_end_wheels_resist_turning_while_pressed_into_a_wall(monkeypatch):
     assert _heading_pressed_into_a_wall("3d") > 89
 
 
-def test_fast_wheels_turn_at_a_wall_is_mostly_friction_creep_of_its_step():
+def test_fast_wheels_turn_at_a_wall_is_mostly_friction_creep_of_its_step(monkeypatch):
     # fast-wheels' turn towards a wall it is pressed into shrinks with the plant's step
     # (76.3 deg after 6 s at its own 0.1 s, 60.2 at 3d's 0.01 s, 55.7 at 0.001 s): most of it
-    # is SAP's regularised friction creeping, which grows with the step. fast's turn is its
-    # servos' sideways give, the same at any step (docs/EXPERIMENT2_NOTES.md, section 9;
-    # experiments/wall_pivot.py --time-steps).
+    # is SAP's regularised friction creeping, which grows with the step and with the wheel's
+    # lightness, so a drive train's reflected inertia worth 0.1 kg at the rim shrinks it too
+    # (61.7). fast's turn is its servos' sideways give, the same at any step
+    # (docs/EXPERIMENT2_NOTES.md, section 9; experiments/wall_pivot.py --time-steps, --drive-inertia).
     assert _heading_pressed_into_a_wall("fast-wheels") > 70
     assert _heading_pressed_into_a_wall("fast-wheels", time_step=0.01) < 65
     assert _heading_pressed_into_a_wall("fast", time_step=0.01) > 89
+    monkeypatch.setattr(params, "DRIVE_ROTOR_INERTIA", 0.1 * params.WHEEL_RADIUS**2)
+    assert _heading_pressed_into_a_wall("fast-wheels") < 65
 
 
 def test_3d_long_spin_keeps_a_steady_heading():
