@@ -1,22 +1,28 @@
 """What holds an s-bot pressed into a wall at an angle in `3d` (docs/EXPERIMENT2_NOTES.md,
 section 9): one scripted s-bot at full speed into a wall, its heading over time, in fast,
 fast-wheels and 3d, and in 3d with one of its parts changed at a time (its end wheels'
-friction coefficient, the wall's); with --network, also an evolved network's fresh trials in
-3d with the end wheels' friction changed, beside the same trials of 3d as it is; with
---transport-seed, one Experiment 1 transport trial (`sbot-drake transport --profile 3d`'s trial
-of that seed) in 3d as it is, with frictionless end wheels and with frictionless body-to-body
-contacts (params.CONTACT_FRICTION 0); with --swarmbots, the scripted swarm-bots of
-experiments/swarmbot_pull.py (swarmbot_mechanics.PATTERNS) in 3d as it is and with
-frictionless end wheels; with --time-steps, the wall push in fast, fast-wheels, 3d and 3d
-with frictionless end wheels at other plant time steps (how much of the turn is SAP's
-friction creep, which grows with the step); with --wheel-mass or --drive-inertia, the wall
-push in fast-wheels and 3d with heavier axle wheels or a drive train's reflected inertia
-(the creep's regularisation scales with the wheel's lightness); with --network and --trace SEED, that network's trial of SEED in
-fast-wheels, 3d and 3d with frictionless end wheels: each s-bot's x, y (m), heading (deg) and
-wheel commands (rad/s) every 20 cycles, instead of the fresh trials.
+friction coefficient, the wall's). Also, each on request:
+- --network: an evolved network's fresh trials in 3d as it is and with the end wheels'
+  friction changed (--end-wheel-mu), or with --network-profile fast-wheels in fast-wheels
+  as it is and with each --drive-inertia;
+- --network and --trace SEED: that network's trial of SEED in fast-wheels, 3d and 3d with
+  frictionless end wheels, each s-bot's x, y (m), heading (deg) and wheel commands (rad/s)
+  every 20 cycles, instead of the fresh trials;
+- --transport-seed: one Experiment 1 transport trial (`sbot-drake transport --profile 3d`'s
+  trial of that seed) in 3d as it is, with frictionless end wheels and with frictionless
+  body-to-body contacts (params.CONTACT_FRICTION 0);
+- --swarmbots: the scripted swarm-bots of experiments/swarmbot_pull.py
+  (swarmbot_mechanics.PATTERNS) in 3d as it is and with frictionless end wheels;
+- --time-steps: the wall push in fast, fast-wheels, 3d and 3d with frictionless end wheels
+  at other plant time steps (how much of the turn is SAP's friction creep, which grows
+  with the step);
+- --wheel-mass, --drive-inertia: the wall push in fast-wheels and 3d with heavier axle
+  wheels or a drive train's reflected inertia (the creep's regularisation scales with the
+  wheel's lightness).
 
     .venv/bin/python experiments/wall_pivot.py [--yaw DEG...] [--duration S]
                                                [--network FILE --trials N --end-wheel-mu MU...]
+                                               [--network FILE --network-profile fast-wheels --drive-inertia KG...]
                                                [--time-steps DT...] [--wheel-mass KG...] [--drive-inertia KG...]
                                                [--transport-seed SEED] [--swarmbots]
                                                [--network FILE --trace SEED]
@@ -94,17 +100,17 @@ def wall_push_row(label: str, profile: str, change, yaw_deg: float, duration: fl
             + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
 
 
-def network_trials(network: str, trials: int, mu: float | None) -> tuple[dict, list[float]]:
+def network_trials(network: str, trials: int, profile: str, change) -> tuple[dict, list[float]]:
     """The post-evaluation's summary (postevaluate.summarise) of the first `trials` fresh
-    trials (seed 0, as `postevaluate-ctrnn`'s) of `network` on the 3d cluster, its end wheels'
-    friction coefficient `mu` (None: the model's own, WHEEL_FRICTION_3D), and each trial's fitness."""
+    trials (seed 0, as `postevaluate-ctrnn`'s) of `network` on the cluster of `profile`, its
+    plant built under `change`, and each trial's fitness."""
     from sbot_drake.experiment2.cluster import ClusterCorridor
     from sbot_drake.experiment2.genotype import load_network
     from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
 
     parameters, _ = load_network(network)
-    with AS_IT_IS() if mu is None else end_wheel_friction(mu):
-        cluster = ClusterCorridor("3d")  # the plant is built here, with the change
+    with change():
+        cluster = ClusterCorridor(profile)  # the plant is built here, with the change
     outcomes = [cluster.run(parameters, seed) for seed in fresh_seeds(0, trials)]
     return summarise(outcomes), [round(o.fitness, 6) for o in outcomes]
 
@@ -162,8 +168,11 @@ def main() -> None:
                         help="a network file (network.json, best_genotype.json): its fresh trials in 3d")
     parser.add_argument("--trials", type=int, default=20, metavar="N", help="with --network: fresh trials (default 20)")
     parser.add_argument("--end-wheel-mu", type=float, nargs="+", default=[0.0, 0.3], metavar="MU",
-                        help="with --network: the end wheels' friction coefficients to try (default 0 0.3; "
+                        help="with --network: the end wheels' friction coefficients to try in 3d (default 0 0.3; "
                              "the model's is END_WHEEL_FRICTION_3D)")
+    parser.add_argument("--network-profile", choices=("3d", "fast-wheels"), default="3d",
+                        help="with --network: the profile of its fresh trials (default 3d, with each "
+                             "--end-wheel-mu; fast-wheels: with each --drive-inertia, or as it is)")
     parser.add_argument("--transport-seed", type=int, default=None, metavar="SEED",
                         help="also Experiment 1's transport trial of this seed in 3d, as it is and changed")
     parser.add_argument("--trace", type=int, default=None, metavar="SEED",
@@ -247,10 +256,16 @@ def main() -> None:
     if args.trace is not None:
         trace_trial(args.network, args.trace)
         return
-    print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in 3d")
-    for mu in (None, *args.end_wheel_mu):
-        summary, fitness = network_trials(args.network, args.trials, mu)
-        label = f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)" if mu is None else f"end wheels mu {mu:g}"
+    if args.network_profile == "3d":
+        cases = [(f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)", AS_IT_IS)] + [
+            (f"end wheels mu {mu:g}", lambda mu=mu: end_wheel_friction(mu)) for mu in args.end_wheel_mu]
+    else:
+        cases = [(f"drive inertia {m:g} kg at the rim" + (" (the model)" if m == 0 else ""),
+                  lambda m=m: setting("DRIVE_ROTOR_INERTIA", m * params.WHEEL_RADIUS**2))
+                 for m in (args.drive_inertia or [0.0])]
+    print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in {args.network_profile}")
+    for label, change in cases:
+        summary, fitness = network_trials(args.network, args.trials, args.network_profile, change)
         motion = summary["swarmbot"]
         print(f"  {label:32s} mean F {summary['mean_fitness']:.3f} ({summary['fitness_se']:.3f}), success "
               f"{summary['success_rate']:.0%}, phases " + "/".join(f"{v:.0%}" for v in summary["phases"].values())
