@@ -29,8 +29,7 @@ friction coefficient, the wall's). Also, each on request:
 
 The changes are made for this script alone (a constant of sbot_drake.params set while a
 case's plant is built: END_WHEEL_FRICTION_3D, CONTACT_FRICTION, WHEEL_MASS,
-DRIVE_ROTOR_INERTIA); the profiles themselves are
-not changed.
+DRIVE_ROTOR_INERTIA); the profiles themselves are not changed.
 """
 import argparse
 import contextlib
@@ -257,14 +256,14 @@ def main() -> None:
         trace_trial(args.network, args.trace)
         return
     if args.network_profile == "3d":
-        cases = [(f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)", AS_IT_IS)] + [
+        network_cases = [(f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)", AS_IT_IS)] + [
             (f"end wheels mu {mu:g}", lambda mu=mu: end_wheel_friction(mu)) for mu in args.end_wheel_mu]
     else:
-        cases = [(f"drive inertia {m:g} kg at the rim" + (" (the model)" if m == 0 else ""),
-                  lambda m=m: setting("DRIVE_ROTOR_INERTIA", m * params.WHEEL_RADIUS**2))
-                 for m in (args.drive_inertia or [0.0])]
+        network_cases = [(f"drive inertia {m:g} kg at the rim" + (" (the model)" if m == 0 else ""),
+                          lambda m=m: setting("DRIVE_ROTOR_INERTIA", m * params.WHEEL_RADIUS**2))
+                         for m in (args.drive_inertia or [0.0])]
     print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in {args.network_profile}")
-    for label, change in cases:
+    for label, change in network_cases:
         summary, fitness = network_trials(args.network, args.trials, args.network_profile, change)
         motion = summary["swarmbot"]
         print(f"  {label:32s} mean F {summary['mean_fitness']:.3f} ({summary['fitness_se']:.3f}), success "
