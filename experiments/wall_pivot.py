@@ -63,6 +63,12 @@ def no_end_wheel_friction():
     return end_wheel_friction(0.0)
 
 
+def drive_inertia(rim_mass: float):
+    """The wheel profiles' drive train with a reflected inertia worth `rim_mass` (kg) at each
+    axle wheel's rim (params.DRIVE_ROTOR_INERTIA = rim_mass r^2) instead of none."""
+    return setting("DRIVE_ROTOR_INERTIA", rim_mass * params.WHEEL_RADIUS**2)
+
+
 def no_body_friction():
     """Body-to-body and body-to-wall contacts without friction (params.CONTACT_FRICTION 0)."""
     return setting("CONTACT_FRICTION", 0.0)
@@ -223,7 +229,7 @@ def main() -> None:
             ("axle wheels' mass (params.WHEEL_MASS; the chassis keeps the total)", args.wheel_mass, "kg",
              lambda value: setting("WHEEL_MASS", value)),
             ("drive's reflected inertia, as a mass at the rim (params.DRIVE_ROTOR_INERTIA = M r^2)",
-             args.drive_inertia, "kg", lambda value: setting("DRIVE_ROTOR_INERTIA", value * params.WHEEL_RADIUS**2))):
+             args.drive_inertia, "kg", drive_inertia)):
         for yaw in args.yaw if values else ():
             print(f"the same at {yaw:g} deg with the {name} changed (the models': WHEEL_MASS "
                   f"{params.WHEEL_MASS:g} kg, DRIVE_ROTOR_INERTIA {params.DRIVE_ROTOR_INERTIA:g} kg m^2)")
@@ -260,8 +266,7 @@ def main() -> None:
             (f"end wheels mu {mu:g}", lambda mu=mu: end_wheel_friction(mu)) for mu in args.end_wheel_mu]
     else:
         network_cases = [(f"drive inertia {m:g} kg at the rim" + (" (the model)" if m == 0 else ""),
-                          lambda m=m: setting("DRIVE_ROTOR_INERTIA", m * params.WHEEL_RADIUS**2))
-                         for m in (args.drive_inertia or [0.0])]
+                          lambda m=m: drive_inertia(m)) for m in (args.drive_inertia or [0.0])]
     print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in {args.network_profile}")
     for label, change in network_cases:
         summary, fitness = network_trials(args.network, args.trials, args.network_profile, change)

@@ -134,9 +134,8 @@ def _add_robot(plant, parser, index: int, profile: str) -> RobotHandles:
             _add_actuator(plant, j, params.DRIVE_FORCE_LIMIT / 2 * r, 0.0, params.DRIVE_VELOCITY_GAIN / 2 * r * r)
             for j in drive_joints
         )
-        if params.DRIVE_ROTOR_INERTIA > 0:  # none in the models as they are (params.py)
-            for actuator in drive_actuators:
-                actuator.set_default_rotor_inertia(params.DRIVE_ROTOR_INERTIA)
+        for actuator in drive_actuators:  # the drive train's reflected inertia (none: params.py)
+            actuator.set_default_rotor_inertia(params.DRIVE_ROTOR_INERTIA)
     return RobotHandles(
         name=name,
         instance=instance,
