@@ -136,10 +136,17 @@ def test_a_stopped_command_says_so_and_exits_128_plus_the_signal(stop, status, t
         return ""
 
     monkeypatch.setattr(TrialRunner, "check_divergence", stop_at_step_5)
+    # a shell's background job starts with SIGINT ignored, so Ctrl-C would never arrive:
+    # give this test Python's own SIGINT handler whatever started pytest
+    interrupt_handler = signal.signal(signal.SIGINT, signal.default_int_handler)
     before = signal.getsignal(signal.SIGTERM)
     path = _write(tmp_path, "profile: fast\nrobots: [{x: 0, y: 0}]", "ok.yaml")
     out = tmp_path / "out"
-    assert main(["simulate", str(path), "--duration", "2", "--out", str(out)]) == status
+    try:
+        exit_status = main(["simulate", str(path), "--duration", "2", "--out", str(out)])
+    finally:
+        signal.signal(signal.SIGINT, interrupt_handler)
+    assert exit_status == status
     assert f"stopped by {stop}: sbot-drake simulate did not finish" in capsys.readouterr().err
     assert len(calls) == 5 and not (out / "summary.json").exists()
     assert signal.getsignal(signal.SIGTERM) is before
