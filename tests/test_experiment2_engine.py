@@ -31,7 +31,8 @@ def engine():
 
 def test_batched_trials_equal_trials_alone(engine):
     rng = np.random.default_rng(11)
-    tasks = [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=40 + k, cycles=60 + 10 * k) for k in range(5)]
+    tasks = [TrialTask(decode_genotype(ENCODING.random(rng)).flat(), seed=40 + k, cycles=60 + 10 * k, record=True)
+             for k in range(5)]
     together = engine.run(tasks)  # 5 trials through 3 slots: refills, different slots
     alone = BatchedCorridor(scenes=1)
     for task, outcome in zip(tasks, together):
@@ -40,6 +41,12 @@ def test_batched_trials_equal_trials_alone(engine):
         np.testing.assert_array_equal(single.x_f, outcome.x_f)
         np.testing.assert_array_equal(single.e, outcome.e)
         assert outcome.status == "ok"
+        # the trace too, from the placement (cycle 0) to the last cycle, in a refilled slot as in a first one
+        assert len(outcome.trace["x"]) == task.cycles + 1
+        np.testing.assert_array_equal(outcome.trace["x"][0], outcome.x_i)
+        assert set(outcome.trace) == set(single.trace)
+        for key, values in single.trace.items():
+            np.testing.assert_array_equal(values, outcome.trace[key], err_msg=key)
 
 
 def test_gripper_connects_and_releases_from_the_network(engine):

@@ -291,26 +291,32 @@ class BatchedCorridor:
         while any(slot is not None for slot in slots):
             cycle = self.fleet.cycle(self.fleet_context)
             state = self.fleet.read_state(self.fleet_context)  # once per cycle; a refill changes only its scene
-            steps = state["steps"]
-            refilled = False
-            unsound = self._unsound_robots(cycle)
-            for s, slot in enumerate(slots):
-                if slot is None:
-                    continue
-                step = int(steps[s])
-                final = step >= slot.task.cycles
-                failure = self._divergence(slot, unsound, step, final)
-                if slot.trace is not None and not failure:
-                    self._record(slot, cycle, state)
-                if final or failure:
-                    stream.finish(s, self._finish(slot, cycle, failure))
-                    slots[s] = self._load(s, stream.next_task(s))
-                    refilled = True
+            pending = range(self.K)
+            while pending:
+                # A scene refilled at this instant starts its trial here: its cycle 0 is
+                # checked and recorded like any first trial's (then its own cycle is read).
+                refilled = []
+                unsound = self._unsound_robots(cycle)
+                for s in pending:
+                    slot = slots[s]
+                    if slot is None:
+                        continue
+                    step = int(state["steps"][s])
+                    final = step >= slot.task.cycles
+                    failure = self._divergence(slot, unsound, step, final)
+                    if slot.trace is not None and not failure:
+                        self._record(slot, cycle, state)
+                    if final or failure:
+                        stream.finish(s, self._finish(slot, cycle, failure))
+                        slots[s] = self._load(s, stream.next_task(s))
+                        refilled.append(s)
+                if refilled:
+                    cycle = self.fleet.cycle(self.fleet_context)
+                    state = self.fleet.read_state(self.fleet_context)
+                pending = refilled
             active = [slot for slot in slots if slot is not None]
             if not active:
                 break
-            if refilled:
-                cycle = self.fleet.cycle(self.fleet_context)
             self._apply(cycle, active)
             try:
                 self.simulator.AdvanceTo((j + 0.5) * period)
