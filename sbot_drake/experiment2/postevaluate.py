@@ -219,6 +219,20 @@ def disassembly_verdict(fig15: dict) -> str:
     return "yes" if fig15.get("disassembles") else "no"
 
 
+def fig14_corridor_trials(parameters, seeds, home: str, path: Path, log=print) -> dict:
+    """(c)'s many trials: `seeds` in Fig. 14's corridor (FIG14_ZONES, FIG15_CYCLES cycles) in
+    the batched engine of the network's own profile `home`, one row per trial written to
+    `path` (fig15_trials.csv); their summary for results.json's "fig15" "trials"."""
+    many = fresh_trials(parameters, seeds, home, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES, engine=True)
+    many_events = [disassembly(o.trace, FIG14_ZONES) for o in many]
+    _write_fig15_trials(many, many_events, path)
+    return {"profile": home, "n": len(many),
+            "reached": sum(e["reached"] for e in many_events),
+            "disassembled": sum(e["disassembles"] for e in many_events),
+            "all_free": sum(e["all_free"] for e in many_events),
+            "diverged": sum(o.status != "ok" for o in many)}
+
+
 def _write_fig15_trials(outcomes, events, path: Path) -> None:
     with open(path, "w", newline="") as stream:
         writer = csv.writer(stream)
@@ -317,15 +331,8 @@ def _figures(parameters, provenance, home: str, seeds, genotype_file: Path, out:
     events = disassembly(c.trace, FIG14_ZONES)
     fig15_seeds = seeds[:FIG15_TRIALS]
     log(f"(c) Fig. 14's corridor on {len(fig15_seeds)} fresh seeds ({home})")
-    many = fresh_trials(parameters, fig15_seeds, home, log=log, cycles=FIG15_CYCLES, zones=FIG14_ZONES, engine=True)
-    many_events = [disassembly(o.trace, FIG14_ZONES) for o in many]
-    _write_fig15_trials(many, many_events, out / "fig15_trials.csv")
-    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, **events, "c_end": c.c,
-                        "trials": {"profile": home, "n": len(many),
-                                   "reached": sum(e["reached"] for e in many_events),
-                                   "disassembled": sum(e["disassembles"] for e in many_events),
-                                   "all_free": sum(e["all_free"] for e in many_events),
-                                   "diverged": sum(o.status != "ok" for o in many)}}
+    summary = fig14_corridor_trials(parameters, fig15_seeds, home, out / "fig15_trials.csv", log)
+    results["fig15"] = {"seed": fig13_seed, "zones": FIG14_ZONES, **events, "c_end": c.c, "trials": summary}
     if replays:
         from sbot_drake.replay import write_replay
 
