@@ -5,6 +5,10 @@ and the other of those two for transfer).
 `ClusterCorridor(profile).run(parameters, seed)` runs the same trial as the batched engine
 (same placement and x_Gamma from the seed, same counter-based noise) with one CtrnnController
 per s-bot and returns the engine's `TrialOutcome`, so both can be compared and reported alike.
+Not bit for bit: traction and the turret mode are read at other instants
+(controllers/ctrnn.py), and an evolved network's paths part by 1 cm within a few seconds, so
+on one seed the outcomes may differ; over many trials the rates agree within sampling error
+(`experiments/cluster_vs_engine.py`; docs/EXPERIMENT2_NOTES.md, section 11).
 """
 from __future__ import annotations
 
