@@ -135,6 +135,51 @@ def test_postevaluate_command(tmp_path, capsys):
     assert "missing keys" in capsys.readouterr().err
     assert not (tmp_path / "y").exists() and not (tmp_path / "w").exists()  # a bad input leaves no folder behind
     assert main(["postevaluate-ctrnn", str(genotype), "--out", str(tmp_path / "z"), "--profiles", "2d"]) == 2
+    _check_regenerate_fig15_trials(out, capsys)
+
+
+def _experiment_script(name: str):
+    """An experiments/ script as a module (they are scripts, not a package)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "experiments" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _check_regenerate_fig15_trials(post, capsys):
+    """experiments/regenerate_fig15_trials.py on a fresh post-evaluation: nothing changes;
+    a cell changed by hand is found and, with --write, put back; a folder without
+    results.json is named and fails without touching anything."""
+    script = _experiment_script("regenerate_fig15_trials")
+    path = post / "fig15_trials.csv"
+    made = path.read_text()
+    capsys.readouterr()
+    assert script.main([str(post)]) == 0
+    assert "0 row(s) changed" in capsys.readouterr().out
+    rows = made.splitlines()
+    cells = rows[1].split(",")
+    cells[-1] = "edited"  # the failure column
+    path.write_text("\n".join([rows[0], ",".join(cells), *rows[2:]]) + "\n")
+    assert script.main([str(post), "--write"]) == 0
+    assert "1 row(s) changed" in capsys.readouterr().out
+    assert path.read_text().splitlines() == made.splitlines()
+    assert script.main([str(post.parent / "nowhere")]) == 2
+    assert "nowhere: cannot regenerate" in capsys.readouterr().err
+
+
+def test_cluster_vs_engine_script(tmp_path, capsys):
+    genotype = tmp_path / "g.json"
+    save_genotype(genotype, ENCODING, ENCODING.encode(driving_network()), {"note": "hand-made"})
+    script = _experiment_script("cluster_vs_engine")
+    assert script.main([str(genotype), "--trials", "1", "--cycles", "40"]) == 0
+    out = capsys.readouterr().out
+    assert "success agrees in 1/1 trials" in out and "engine: mean F" in out and "cluster: mean F" in out
+    assert script.main([str(tmp_path / "none.json")]) == 2
+    assert "none.json" in capsys.readouterr().err
 
 
 def test_cluster_post_evaluation_is_the_same_with_two_workers():
