@@ -40,8 +40,8 @@ def regenerate(post: Path, write: bool) -> bool:
     with tempfile.TemporaryDirectory() as scratch:
         new_path = Path(scratch) / "fig15_trials.csv"
         summary = fig14_corridor_trials(parameters, seeds, home, new_path, log=lambda *_: None)
-        old = list(csv.reader(old_path.open()))
-        new = list(csv.reader(new_path.open()))
+        old = list(csv.reader(old_path.read_text().splitlines()))
+        new = list(csv.reader(new_path.read_text().splitlines()))
         changed = [(k, a, b) for k, (a, b) in enumerate(zip(old, new)) if a != b]
         expected = {key: results["fig15"]["trials"][key] for key in summary if key in results["fig15"]["trials"]}
         same_summary = all(summary[key] == value for key, value in expected.items()) and len(old) == len(new)

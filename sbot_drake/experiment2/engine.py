@@ -290,7 +290,7 @@ class BatchedCorridor:
         j = 0
         while any(slot is not None for slot in slots):
             cycle = self.fleet.cycle(self.fleet_context)
-            state = self.fleet.read_state(self.fleet_context)  # once per cycle; a refill changes only its scene
+            state = self.fleet.read_state(self.fleet_context)  # once per cycle, and again after refills (below)
             pending = range(self.K)
             while pending:
                 # A scene refilled at this instant starts its trial here: its cycle 0 is
