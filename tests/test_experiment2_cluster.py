@@ -182,6 +182,38 @@ def test_cluster_vs_engine_script(tmp_path, capsys):
     assert "none.json" in capsys.readouterr().err
 
 
+def test_arrival_times_from_a_trace():
+    from sbot_drake.experiment2.engine import TrialOutcome
+
+    script = _experiment_script("arrival_times")
+    wall_y = params.SBOT_RADIUS + 0.01  # pressed into the side wall at y = 0
+    x = np.array([[0.5, 0.5, 0.5], [2.0, 1.0, 3.7], [3.7, 2.6, 3.8], [3.8, 3.7, 3.9], [3.8, 3.7, 3.9]])
+    y = np.array([[0.5, 0.5, wall_y], [0.5, 0.5, wall_y], [0.5, 0.5, 0.5], [0.5, 0.5, 0.5], [0.5, 0.5, 0.5]])
+    gamma = (x < 2.5).astype(float)  # x_Gamma 2.5: cold from there
+    grips = np.full((5, 3), -1)
+    grips[3:] = [1, 2, -1]  # all three joined from cycle 3
+    outcome = TrialOutcome(1, None, 0.0, np.zeros(3), np.ones(3), 3, x[0], x[-1], 2.5,
+                           trace=dict(x=x, y=y, gamma=gamma, grips=grips))
+    assert script.timing(outcome, at=2) == {"cold": 2, "end": 3, "join": 3, "wall": 2, "s600": False, "sC": True}
+    assert script.timing(outcome, at=3)["s600"] is True
+
+
+def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):
+    from sbot_drake.experiment2.postevaluate import fresh_seeds
+
+    genotype = tmp_path / "g.json"
+    save_genotype(genotype, ENCODING, ENCODING.encode(driving_network()), {"note": "hand-made"})
+    script = _experiment_script("arrival_times")
+    trials = tmp_path / "trials_fast.csv"
+    trials.write_text(f"seed,success\n{fresh_seeds(0, 1)[0]},1\n")  # 40 cycles cannot succeed: a mismatch
+    assert script.main([str(genotype), "--trials", "1", "--cycles", "40", "--at", "20", "--profiles", "fast",
+                        "--check", f"fast={trials}"]) == 1
+    out = capsys.readouterr().out
+    assert "MISMATCH" in out and "success 0/1 at 20 cycles, 0/1 at 40" in out
+    assert script.main([str(genotype), "--profiles", "fast", "--check", f"fast={tmp_path / 'none.csv'}"]) == 2
+    assert "none.csv" in capsys.readouterr().err
+
+
 def test_cluster_post_evaluation_is_the_same_with_two_workers():
     from sbot_drake.experiment2.postevaluate import fresh_trials
 
