@@ -5,7 +5,7 @@ can be told apart from what it would do with more time:
 
     .venv/bin/python experiments/arrival_times.py NETWORK [--trials 40] [--cycles 900] [--at 600]
                                                   [--profiles fast 3d] [--seed 0] [--workers 1]
-                                                  [--check PROFILE=TRIALS_CSV...]
+                                                  [--check PROFILE=TRIALS_CSV...] [--time-step DT]
 
 Printed per trial and profile, from the trace (cycles, 0.1 s each):
 - cold: the cycle the last s-bot first enters the low-temperature area;
@@ -21,8 +21,13 @@ far end by 600, and the medians of the cycles. Cycles 0-600 of a longer trial ar
 600-cycle trial's (checked, when --check names a post-evaluation's trials CSV: s600
 against its `success` column; a mismatch is printed and the exit status is 1). `fast` runs in the batched engine, the others on the
 per-s-bot cluster, as a transfer post-evaluation does (postevaluate.fresh_trials).
+
+--time-step DT runs the cluster's profiles (`planar`, `3d`) with their plants at DT seconds
+instead of their own step (scenario.PROFILES; set in this process alone, so with one worker;
+the 0.1 s control period stays): whether a profile's verdict depends on its step.
 """
 import argparse
+import contextlib
 import csv
 import sys
 
@@ -34,6 +39,7 @@ from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import load_network
 from sbot_drake.experiment2.phases import swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
+from sbot_drake.scenario import PROFILES
 
 FAR_END = 3.6  # m: "at the far end" (the bulbs' wall stops a chassis' centre at 3.93 m)
 WALL_MARGIN = 0.015  # m: "at a side wall"
@@ -73,6 +79,20 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
     }
 
 
+@contextlib.contextmanager
+def plant_step(profile: str, time_step: float | None):
+    """`profile`'s plants built at `time_step` (s) instead of its own step while inside
+    (nothing changed for None or for the engine's profiles). Build and run inside: a
+    scenario reads its step from PROFILES whenever asked."""
+    original = PROFILES[profile]
+    if time_step is not None and profile in ("planar", "3d"):
+        PROFILES[profile] = (time_step, original[1])
+    try:
+        yield
+    finally:
+        PROFILES[profile] = original
+
+
 def median(values) -> str:
     values = [v for v in values if v is not None]
     return f"{np.median(values):.0f}" if values else "-"
@@ -89,9 +109,13 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=1, help="processes for the cluster's trials")
     parser.add_argument("--check", nargs="*", default=[], metavar="PROFILE=CSV",
                         help="compare s600 with a post-evaluation's trials CSV, e.g. 3d=DIR/trials_3d.csv")
+    parser.add_argument("--time-step", type=float, metavar="DT",
+                        help="the plant step (s) of planar and 3d instead of their own (one worker)")
     args = parser.parse_args(argv)
     if args.trials < 1 or args.workers < 1 or not 1 <= args.at <= args.cycles:
         parser.error("--trials and --workers must be at least 1, and --at between 1 and --cycles")
+    if args.time_step is not None and not (0 < args.time_step <= params.CONTROL_PERIOD and args.workers == 1):
+        parser.error(f"--time-step must be in (0, {params.CONTROL_PERIOD}] s and needs --workers 1")
     checks = {}
     for item in args.check:
         profile, _, path = item.partition("=")
@@ -110,11 +134,13 @@ def main(argv=None) -> int:
         return 2
     seeds = fresh_seeds(args.seed, args.trials)
     print(f"{args.network} (generation {provenance.get('generation', '?')}), {args.trials} fresh seeds "
-          f"(--seed {args.seed}), {args.cycles} cycles")
+          f"(--seed {args.seed}), {args.cycles} cycles"
+          + ("" if args.time_step is None else f"; planar and 3d at a plant step of {args.time_step:g} s"))
     quiet = lambda *_: None  # noqa: E731
     mismatches = 0
     for profile in args.profiles:
-        outcomes = fresh_trials(parameters, seeds, profile, log=quiet, workers=args.workers, cycles=args.cycles)
+        with plant_step(profile, args.time_step):
+            outcomes = fresh_trials(parameters, seeds, profile, log=quiet, workers=args.workers, cycles=args.cycles)
         rows = [timing(o, args.at) for o in outcomes]
         print(f"\n{profile}: seed, cold, end, join, wall, s{args.at}, s{args.cycles}")
         for seed, o, r in zip(seeds, outcomes, rows):

@@ -80,7 +80,7 @@ TARGET_TRANSPORT_RTF = 40.0
 TARGET_TRANSPORT_30_S = 600.0  # with 2 workers
 TARGET_SPEEDUP = 1.8
 TRANSPORT_CASES = ("e_transport_300s", "f_transport_30_w1", "f_transport_30_w2")
-SUITES = ("all", "core", "transport", "evaluation", "evaluation-experiment1")
+SUITES = ("all", "core", "transport", "evaluation", "evaluation-experiment1", "evaluation-experiment2")
 
 
 @dataclass(frozen=True)
@@ -416,7 +416,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--suite", choices=SUITES, default="all",
                         help="core: the simulator cases a-d and memory; transport: Experiment 1 (e, f); all (default); "
                         "evaluation: the batched engines (sbot_drake/experiment2/bench.py); evaluation-experiment1: "
-                        "only its Experiment 1 cases (cluster against batched engine)")
+                        "only its Experiment 1 cases (cluster against batched engine); evaluation-experiment2: only its "
+                        "Experiment 2 cases (a, b, c, e)")
     args = parser.parse_args(argv)
     if args.case:
         print(json.dumps(_run_in_process(args.case, args.quick)))
@@ -433,6 +434,8 @@ def main(argv: list[str] | None = None) -> int:
         log = lambda line: print(line, file=sys.stderr, flush=True)  # noqa: E731
         if args.suite == "evaluation":
             rows = evaluation_bench.run(args.quick, log=log)
+        elif args.suite == "evaluation-experiment2":
+            rows = evaluation_bench.experiment2(args.quick, log=log)
         else:
             log("bench: d_transport_30, d_assembly_generation (cluster, then batched)")
             rows = evaluation_bench.experiment1(args.quick)

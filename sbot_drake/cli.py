@@ -3,7 +3,7 @@
     sbot-drake simulate SCENARIO.yaml [--duration S] [--seed N] [--out DIR] [--html FILE]
                                       [--record traction,torques,...] [--no-noise]
     sbot-drake diagram [SCENARIO] [--out DIR] [--engines]
-    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation|evaluation-experiment1]
+    sbot-drake bench [--quick] [--json FILE] [--suite all|core|transport|evaluation|evaluation-experiment1|evaluation-experiment2]
     sbot-drake models [--out DIR]
     sbot-drake evolve-assembly [...]; sbot-drake transport [...]  (sbot_drake/experiment1/commands.py)
     sbot-drake evolve-ctrnn [...]  (sbot_drake/experiment2/commands.py)
@@ -176,7 +176,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench.add_argument("--suite", choices=SUITES, default="all",
                        help="core: simulator cases and memory; transport: Experiment 1 trials; all (default); "
-                       "evaluation: the batched engines against the cluster; evaluation-experiment1: its Experiment 1 cases only")
+                       "evaluation: the batched engines against the cluster; evaluation-experiment1 / -experiment2: "
+                       "one experiment's cases only")
     bench.set_defaults(handler=_bench)
 
     models = commands.add_parser("models", help="rewrite models/sdf/ from sbot_drake/params.py",

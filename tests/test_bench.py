@@ -57,6 +57,21 @@ def test_quick_transport_suite_reports_trial_and_workers(tmp_path, capsys, monke
     assert "speed-up with 2 workers" in printed and "e_transport_300s" in printed
 
 
+def test_evaluation_suites_of_one_experiment_run_only_its_cases(tmp_path, monkeypatch):
+    """The cases themselves are measured in the test below (suite `evaluation` runs both)."""
+    from sbot_drake.experiment2 import bench as evaluation_bench
+
+    ran = []
+    row = dict(case="x", robots=3, scenes=1, workers=1, sim_s=1.0, wall_s=1.0, cpu_s=1.0, trial_s_per_cpu_s=1.0, realtime_factor=1.0)
+    monkeypatch.setattr(evaluation_bench, "experiment1", lambda quick: ran.append(("1", quick)) or [row])
+    monkeypatch.setattr(evaluation_bench, "experiment2", lambda quick, log: ran.append(("2", quick)) or [row])
+    out = tmp_path / "e2.json"
+    assert bench.main(["--quick", "--json", str(out), "--suite", "evaluation-experiment2"]) == 0
+    assert ran == [("2", True)] and json.loads(out.read_text()) == [row]
+    assert bench.main(["--suite", "evaluation-experiment1"]) == 0
+    assert ran == [("2", True), ("1", False)]
+
+
 def test_quick_evaluation_benchmark_writes_every_case(tmp_path):
     out = tmp_path / "evaluation.json"
     assert bench.main(["--quick", "--json", str(out), "--suite", "evaluation"]) == 0

@@ -212,6 +212,14 @@ def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):
     assert "MISMATCH" in out and "success 0/1 at 20 cycles, 0/1 at 40" in out
     assert script.main([str(genotype), "--profiles", "fast", "--check", f"fast={tmp_path / 'none.csv'}"]) == 2
     assert "none.csv" in capsys.readouterr().err
+    with pytest.raises(SystemExit):  # another plant step is set in this process alone
+        script.main([str(genotype), "--time-step", "0.005", "--workers", "2"])
+    from sbot_drake.scenario import PROFILES
+
+    own = dict(PROFILES)
+    with script.plant_step("3d", 0.005), script.plant_step("fast", 0.005):
+        assert PROFILES["3d"] == (0.005, own["3d"][1]) and PROFILES["fast"] == own["fast"]
+    assert PROFILES == own
 
 
 def test_cluster_post_evaluation_is_the_same_with_two_workers():

@@ -208,7 +208,8 @@ def experiment1(quick: bool = False) -> list[dict]:
     return rows
 
 
-def run(quick: bool = False, log=print) -> list[dict]:
+def experiment2(quick: bool = False, log=print) -> list[dict]:
+    """Experiment 2's cases (a), (b), (c) and (e): the batched corridor engine."""
     rows = []
     best_k = 16
     log("bench: a_batched, a_bare_plant")
@@ -222,9 +223,14 @@ def run(quick: bool = False, log=print) -> list[dict]:
     log("bench: c_generation")
     for workers in (1, 2):
         rows.append(generation(workers, 10 if quick else 100))
-    log("bench: d_transport_30, d_assembly_generation (cluster, then batched)")
-    rows.extend(experiment1(quick))
     return rows
+
+
+def run(quick: bool = False, log=print) -> list[dict]:
+    """Every case: Experiment 2's, then Experiment 1's (d)."""
+    rows = experiment2(quick, log)
+    log("bench: d_transport_30, d_assembly_generation (cluster, then batched)")
+    return rows + experiment1(quick)
 
 
 def report(rows: list[dict]) -> str:
