@@ -19,8 +19,9 @@ Printed per trial and profile, from the trace (cycles, 0.1 s each):
 Then per profile: the success rate at 600 and at C, how many trials bring all three to the
 far end by 600, and the medians of the cycles. Cycles 0-600 of a longer trial are the
 600-cycle trial's (checked, when --check names a post-evaluation's trials CSV: s600
-against its `success` column; a mismatch is printed and the exit status is 1). `fast` runs in the batched engine, the others on the
-per-s-bot cluster, as a transfer post-evaluation does (postevaluate.fresh_trials).
+against its `success` column; a mismatch is printed and the exit status is 1). `fast`
+runs in the batched engine, the others on the per-s-bot cluster, as a transfer
+post-evaluation does (postevaluate.fresh_trials).
 
 --time-step DT runs the cluster's profiles (`planar`, `3d`) with their plants at DT seconds
 instead of their own step (scenario.PROFILES; set in this process alone, so with one worker;
