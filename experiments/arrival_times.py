@@ -38,7 +38,7 @@ from sbot_drake import params
 from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.phases import swarm_sizes
+from sbot_drake.experiment2.phases import has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.scenario import PROFILES
 
@@ -61,8 +61,13 @@ def succeeded_at(trace, k: int, x_gamma: float) -> bool:
 
 def timing(outcome, at: int = corridor.CYCLES) -> dict:
     """The cycles and flags of the module docstring for one trial's outcome (`at`: the
-    cycle of the first success flag, and the end of the wall count)."""
+    cycle of the first success flag, and the end of the wall count). A trial that diverged
+    succeeds at no cycle (as in the post-evaluation's `success`); one without a recorded
+    cycle has no cycles either."""
     trace = outcome.trace
+    if not has_cycles(trace):
+        return {"cold": None, "end": None, "join": None, "wall": 0, "s600": False, "sC": False}
+    ok = outcome.status == "ok"
     x, y, gamma = (np.asarray(trace[k]) for k in ("x", "y", "gamma"))
     last = len(x) - 1
     cold = [first(gamma[:, i] < 0.5) for i in range(x.shape[1])]
@@ -75,8 +80,8 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
         "end": None if None in at_end else max(at_end),
         "join": first(sizes == x.shape[1]),
         "wall": int(at_wall[: at + 1].sum()),
-        "s600": succeeded_at(trace, min(at, last), outcome.x_gamma),
-        "sC": succeeded_at(trace, last, outcome.x_gamma),
+        "s600": ok and succeeded_at(trace, min(at, last), outcome.x_gamma),
+        "sC": ok and succeeded_at(trace, last, outcome.x_gamma),
     }
 
 

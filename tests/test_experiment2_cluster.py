@@ -196,6 +196,10 @@ def test_arrival_times_from_a_trace():
                            trace=dict(x=x, y=y, gamma=gamma, grips=grips))
     assert script.timing(outcome, at=2) == {"cold": 2, "end": 3, "join": 3, "wall": 2, "s600": False, "sC": True}
     assert script.timing(outcome, at=3)["s600"] is True
+    outcome.status = "diverged"  # as the post-evaluation's success: never
+    assert script.timing(outcome, at=3)["s600"] is False and script.timing(outcome)["sC"] is False
+    outcome.trace = {}
+    assert script.timing(outcome)["join"] is None
 
 
 def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):
