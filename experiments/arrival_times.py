@@ -52,13 +52,6 @@ def first(flags) -> int | None:
     return int(np.argmax(flags)) if flags.any() else None
 
 
-def succeeded_at(trace, k: int, x_gamma: float) -> bool:
-    """Success at cycle k: all s-bots in one swarm-bot, every one beyond x_Gamma."""
-    grips = np.asarray(trace["grips"])
-    n = grips.shape[1]
-    return bool(swarm_sizes(grips[k : k + 1])[0] == n and np.all(np.asarray(trace["x"])[k] > x_gamma))
-
-
 def timing(outcome, at: int = corridor.CYCLES) -> dict:
     """The cycles and flags of the module docstring for one trial's outcome (`at`: the
     cycle of the first success flag, and the end of the wall count). A trial that diverged
@@ -75,13 +68,17 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
     sizes = swarm_sizes(np.asarray(trace["grips"]))
     near = params.SBOT_RADIUS + WALL_MARGIN
     at_wall = ((y <= near) | (y >= params.CORRIDOR_WIDTH - near)).any(axis=1)
+
+    def succeeded_at(k: int) -> bool:  # all in one swarm-bot, every one beyond x_Gamma
+        return bool(ok and sizes[k] == x.shape[1] and np.all(x[k] > outcome.x_gamma))
+
     return {
         "cold": None if None in cold else max(cold),
         "end": None if None in at_end else max(at_end),
         "join": first(sizes == x.shape[1]),
         "wall": int(at_wall[: at + 1].sum()),
-        "s600": ok and succeeded_at(trace, min(at, last), outcome.x_gamma),
-        "sC": ok and succeeded_at(trace, last, outcome.x_gamma),
+        "s600": succeeded_at(min(at, last)),
+        "sC": succeeded_at(last),
     }
 
 
