@@ -43,6 +43,9 @@ def test_cluster_agrees_with_the_batched_engine(cluster):
         assert np.abs(alone.trace["x"] - batched.trace["x"]).max() < 0.05
         assert np.abs(np.angle(np.exp(1j * (alone.trace["yaw"] - batched.trace["yaw"])))).max() < 0.05  # rad
         assert alone.fitness == pytest.approx(batched.fitness, abs=0.02)
+        assert {"turret", "gripper_on", "grips", "speaker"} <= set(alone.trace) <= set(batched.trace)
+        assert np.abs(alone.trace["turret"] - batched.trace["turret"]).max() < 0.05  # rad: locked on the chassis
+        np.testing.assert_array_equal(alone.trace["gripper_on"], batched.trace["gripper_on"])
 
 
 def test_fast_wheels_cluster_agrees_with_the_batched_engine_on_wheels():
@@ -200,6 +203,34 @@ def test_arrival_times_from_a_trace():
     assert script.timing(outcome, at=3)["s600"] is False and script.timing(outcome)["sC"] is False
     outcome.trace = {}
     assert script.timing(outcome)["join"] is None
+
+
+def test_joining_chances_from_a_trace():
+    script = _experiment_script("joining_chances")
+    r = params.SBOT_RADIUS
+    near, far = 3.7 + 2 * r + 0.01, 3.7 + 2 * r + 0.05  # s-bot 1's ring 1 cm / 5 cm beyond s-bot 0's teeth
+    x = np.array([[1.0, 3.7, 3.9], [3.7, far, 3.9], [3.7, near, 3.9], [3.7, near, 3.9], [3.7, near, 3.9]])
+    y = np.tile([0.5, 0.5, 0.15], (5, 1))
+    yaw = np.tile([0.0, np.pi / 2, np.pi / 2], (5, 1))  # s-bot 0 faces s-bot 1; the others face +y
+    grips = np.full((5, 3), -1)
+    grips[3] = [1, -1, -1]  # connected at cycle 3, released at 4
+    on = np.tile([True, False, False], (5, 1))
+    trace = dict(x=x, y=y, yaw=yaw, turret=np.zeros((5, 3)), grips=grips, gripper_on=on)
+    assert script.window(trace) == (1, 5)  # all three at the far end from cycle 1, never joined
+    counts = script.chances(trace, 1, 5)
+    assert {k: counts[k] for k in ("wait", "free", "on", "chance", "taken", "releases")} == \
+        {"wait": 4, "free": 11, "on": 3, "chance": 2, "taken": 2, "releases": 1}
+    trace["turret"] = np.tile([np.radians(40), 0, 0], (5, 1))  # beyond GRIPPER_MAX_MISALIGNMENT: no chance
+    assert script.chances(trace, 1, 5)["chance"] == 0
+    trace["turret"] = np.zeros((5, 3))
+    grips[2, 1] = 0  # s-bot 1 holds s-bot 0 at cycle 2: no mutual grip, so no chance then
+    counts = script.chances(trace, 1, 5)
+    assert (counts["chance"], counts["free"], counts["releases"]) == (1, 10, 2)
+    grips[2, 1] = -1
+    grips[4] = [1, 2, -1]  # all three joined at cycle 4
+    assert script.window(trace) == (1, 4)
+    trace["x"] = np.where(np.arange(3) == 0, 1.0, x)  # s-bot 0 never gets there
+    assert script.window(trace) is None
 
 
 def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):

@@ -21,6 +21,7 @@ from sbot_drake.experiment2.engine import TrialOutcome
 from sbot_drake.experiment2.fitness import INITIAL_STRENGTH, phototaxis, trial_fitness
 from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
 from sbot_drake.scenario import Ctrnn
+from sbot_drake.signals import Command
 from sbot_drake.trial import TrialRunner
 
 
@@ -70,7 +71,8 @@ class ClusterCorridor:
     def run(self, parameters, seed: int, cycles: int = corridor.CYCLES, zones=None) -> TrialOutcome:
         """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
         (the seed's: low from x_Gamma). The outcome's trace has x, y, yaw (chassis heading,
-        rad, wrapped), e, grips, speaker and gamma per cycle, as the batched engine's."""
+        rad, wrapped), turret (its angle on the chassis, rad, wrapped), e, grips, speaker,
+        gripper_on and gamma per cycle, as the batched engine's."""
         setup, areas = self._prepare(parameters, seed, zones)
         strengths = []
         controllers = [s.controller for s in self.runner.simulation.sbots]
@@ -89,7 +91,11 @@ class ClusterCorridor:
         c = _largest_group(record.final_edges, self.n)
         grips = np.where(record.gripper[:, :, 0] == GripperStatus.CONNECTED, record.gripper[:, :, 1], -1).astype(int)
         gamma = np.array([[next((t for a, b, t in reversed(areas) if a <= xi < b), 1) for xi in row] for row in x], dtype=float)
-        trace = dict(x=x, y=record.poses[:, :, 1], yaw=record.poses[:, :, 2], e=e, grips=grips, speaker=record.commands[:, :, 6] > 0.5, gamma=gamma)
+        yaw = record.poses[:, :, 2]
+        turret = np.angle(np.exp(1j * (record.poses[:, :, 3] - yaw)))
+        trace = dict(x=x, y=record.poses[:, :, 1], yaw=yaw, turret=turret, e=e, grips=grips,
+                     speaker=record.commands[:, :, Command.SPEAKER] > 0.5,
+                     gripper_on=record.commands[:, :, Command.GRIPPER_CLOSE] > 0.5, gamma=gamma)
         fitness = 0.0 if diverged else trial_fitness(d, e_final, c)
         return TrialOutcome(seed, None, fitness, d, e_final, c, x_i, x[-1], setup.x_gamma,
                             record.status, record.failure, trace)

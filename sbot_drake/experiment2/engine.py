@@ -36,6 +36,7 @@ from sbot_drake.actuators.gripper import Welds
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.fitness import phototaxis, trial_fitness
 from sbot_drake.experiment2.fleet import CtrnnFleet, neutral_genotype
+from sbot_drake.experiment2.genotype import GRIPPER
 from sbot_drake.kernels.gripper import NO_TARGET, largest_swarmbot
 from sbot_drake.task_stream import TaskStream
 from sbot_drake.world import add_world, place_bodies, prepare_context
@@ -83,8 +84,9 @@ class TrialOutcome:
     corridor (m), status ('ok' or 'diverged') and, if asked, a trace per cycle k = 0..C:
     x, y (m), yaw (chassis heading, rad, unwrapped), turret (turret angle on the chassis,
     rad) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
-    during the cycle before; speaker, inputs (N1..N10), rates (firing rates) decided at
-    cycle k; gamma the temperature at cycle k."""
+    during the cycle before; speaker, gripper_on (the gripper neuron's rate above 0.5: it
+    tries to connect), inputs (N1..N10), rates (firing rates) decided at cycle k; gamma the
+    temperature at cycle k."""
 
     seed: int
     label: object
@@ -110,7 +112,8 @@ class _Slot:
 
     def __init__(self, index: int, task: TrialTask, setup: corridor.TrialSetup):
         self.index, self.task, self.setup = index, task, setup
-        self.trace = {key: [] for key in ("x", "y", "yaw", "turret", "e", "grips", "free", "speaker", "gamma", "inputs", "rates")} if task.record else None
+        self.trace = {key: [] for key in ("x", "y", "yaw", "turret", "e", "grips", "free", "speaker", "gripper_on", "gamma",
+                                           "inputs", "rates")} if task.record else None
 
 
 class BatchedCorridor:
@@ -271,6 +274,7 @@ class BatchedCorridor:
         trace["grips"].append(np.where(applied == NO_TARGET, NO_TARGET, applied - s * n))
         trace["free"].append(self._free[rows].copy())
         trace["speaker"].append(cycle.speaker_next[rows].copy())
+        trace["gripper_on"].append(cycle.rates[rows, GRIPPER] > 0.5)
         trace["gamma"].append(cycle.gamma[rows].copy())
         trace["inputs"].append(cycle.inputs[rows].copy())
         trace["rates"].append(cycle.rates[rows].copy())
