@@ -6,6 +6,7 @@ while they wait. The same fresh seeds as a post-evaluation:
 
     .venv/bin/python experiments/joining_chances.py NETWORK [--trials 40] [--cycles 900]
                                                     [--profiles fast planar 3d] [--seed 0] [--workers 1]
+                                                    [--contact-friction MU] [--end-wheel-mu MU]
 
 The waiting window of a trial runs from `end` (the first cycle all three are at x >= 3.6 m,
 arrival_times.py) to `join` (the first cycle all three are one swarm-bot), or to the last
@@ -19,9 +20,16 @@ In the window, per s-bot and cycle whose gripper holds nothing (a "free gripper"
 Also, per trial: releases (a held ring let go) in the window, and the medians over the
 window of the s-bots' speed (cm/s) and of how fast free grippers sweep round (deg/s of the
 gripper's heading in the world). Printed per trial and then per profile (sums and medians).
+
+--contact-friction MU (params.CONTACT_FRICTION: body to body and body to wall) and
+--end-wheel-mu MU (params.END_WHEEL_FRICTION_3D) change the model for this script alone,
+in this process (so with one worker), for every profile that builds its plant here: which
+contact holds waiting s-bots where they are.
 """
 import argparse
+import contextlib
 import sys
+from unittest import mock
 
 import numpy as np
 
@@ -86,9 +94,19 @@ def main(argv=None) -> int:
     parser.add_argument("--profiles", nargs="+", default=["fast", "planar", "3d"], choices=("fast", "planar", "3d", "fast-wheels"))
     parser.add_argument("--seed", type=int, default=0, help="the post-evaluation's --seed (default 0)")
     parser.add_argument("--workers", type=int, default=1, help="processes for the cluster's trials")
+    parser.add_argument("--contact-friction", type=float, metavar="MU", help="params.CONTACT_FRICTION instead of "
+                        f"{params.CONTACT_FRICTION:g} (one worker)")
+    parser.add_argument("--end-wheel-mu", type=float, metavar="MU", help="params.END_WHEEL_FRICTION_3D instead of "
+                        f"{params.END_WHEEL_FRICTION_3D:g} (one worker)")
     args = parser.parse_args(argv)
     if args.trials < 1 or args.workers < 1 or args.cycles < 1:
         parser.error("--trials, --cycles and --workers must be at least 1")
+    changes = {name: value for name, value in (("CONTACT_FRICTION", args.contact_friction),
+                                               ("END_WHEEL_FRICTION_3D", args.end_wheel_mu)) if value is not None}
+    if changes and args.workers != 1:
+        parser.error("--contact-friction and --end-wheel-mu change this process's model: they need --workers 1")
+    if any(value < 0 for value in changes.values()):
+        parser.error("a friction coefficient cannot be negative")
     try:
         parameters, provenance = load_network(args.network)
     except (GenotypeError, OSError, ValueError) as error:
@@ -96,9 +114,14 @@ def main(argv=None) -> int:
         return 2
     seeds = fresh_seeds(args.seed, args.trials)
     print(f"{args.network} (generation {provenance.get('generation', '?')}), {args.trials} fresh seeds "
-          f"(--seed {args.seed}), {args.cycles} cycles")
+          f"(--seed {args.seed}), {args.cycles} cycles"
+          + "".join(f"; params.{name} = {value:g}" for name, value in changes.items()))
     for profile in args.profiles:
-        outcomes = fresh_trials(parameters, seeds, profile, log=lambda *_: None, workers=args.workers, cycles=args.cycles)
+        with contextlib.ExitStack() as changed:
+            for name, value in changes.items():
+                changed.enter_context(mock.patch.object(params, name, value))
+            outcomes = fresh_trials(parameters, seeds, profile, log=lambda *_: None, workers=args.workers,
+                                    cycles=args.cycles)
         print(f"\n{profile}: seed, end, join, wait, free, on, chance, taken, releases, speed cm/s, sweep deg/s")
         rows = []
         for seed, o in zip(seeds, outcomes):

@@ -233,6 +233,23 @@ def test_joining_chances_from_a_trace():
     assert script.window(trace) is None
 
 
+def test_joining_chances_script_changes_the_model_for_itself_alone(tmp_path, capsys):
+    genotype = tmp_path / "g.json"
+    save_genotype(genotype, ENCODING, ENCODING.encode(driving_network()), {"note": "hand-made"})
+    script = _experiment_script("joining_chances")
+    friction = params.CONTACT_FRICTION
+    assert script.main([str(genotype), "--trials", "1", "--cycles", "30", "--profiles", "fast",
+                        "--contact-friction", "0"]) == 0
+    out = capsys.readouterr().out
+    assert "params.CONTACT_FRICTION = 0" in out and "no trial brings all three to the far end" in out
+    assert params.CONTACT_FRICTION == friction
+    for wrong in (["--contact-friction", "0", "--workers", "2"], ["--end-wheel-mu", "-1"], ["--trials", "0"]):
+        with pytest.raises(SystemExit):
+            script.main([str(genotype), *wrong])
+    assert script.main([str(tmp_path / "none.json")]) == 2
+    assert "none.json" in capsys.readouterr().err
+
+
 def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):
     from sbot_drake.experiment2.postevaluate import fresh_seeds
 
