@@ -6,7 +6,7 @@ while they wait. The same fresh seeds as a post-evaluation:
 
     .venv/bin/python experiments/joining_chances.py NETWORK [--trials 40] [--cycles 900]
                                                     [--profiles fast planar 3d] [--seed 0] [--workers 1]
-                                                    [--contact-friction MU] [--end-wheel-mu MU]
+                                                    [--contact-friction MU] [--end-wheel-mu MU] [--trace SEED]
 
 The waiting window of a trial runs from `end` (the first cycle all three are at x >= 3.6 m,
 arrival_times.py) to `join` (the first cycle all three are one swarm-bot), or to the last
@@ -25,6 +25,10 @@ gripper's heading in the world). Printed per trial and then per profile (sums an
 --end-wheel-mu MU (params.END_WHEEL_FRICTION_3D) change the model for this script alone,
 in this process (so with one worker), for every profile that builds its plant here: which
 contact holds waiting s-bots where they are.
+
+--trace SEED runs that one seed instead and prints its waiting window every 50 cycles: each
+s-bot's position (m), chassis and gripper headings (deg), wheel commands (rad/s) and grip,
+and the gaps between the three bodies (mm).
 """
 import argparse
 import contextlib
@@ -86,6 +90,22 @@ def chances(trace, start: int, stop: int) -> dict:
     }
 
 
+def describe(trace, start: int, stop: int, every: int = 50) -> list[str]:
+    """The lines of --trace (module docstring) for cycles start, start + every, ... < stop."""
+    x, y, yaw, turret = (np.asarray(trace[k], dtype=float) for k in ("x", "y", "yaw", "turret"))
+    wheels, grips = np.asarray(trace["wheels"], dtype=float), np.asarray(trace["grips"])
+    n, lines = x.shape[1], []
+    for k in range(start, min(stop, len(x)), every):
+        robots = "; ".join(
+            f"{i} ({x[k, i]:.3f}, {y[k, i]:.3f}) chassis {np.degrees(np.angle(np.exp(1j * yaw[k, i]))):.0f} "
+            f"gripper {np.degrees(np.angle(np.exp(1j * (yaw[k, i] + turret[k, i])))):.0f} "
+            f"wheels {wheels[k, i, 0]:.1f} {wheels[k, i, 1]:.1f} grips {grips[k, i]}" for i in range(n))
+        gaps = " ".join(f"{i}-{j} {1000 * (np.hypot(x[k, i] - x[k, j], y[k, i] - y[k, j]) - 2 * params.SBOT_RADIUS):.1f}"
+                        for i in range(n) for j in range(i + 1, n))
+        lines.append(f"  cycle {k}: {robots}; gaps mm {gaps}")
+    return lines
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("network")
@@ -98,6 +118,7 @@ def main(argv=None) -> int:
                         f"{params.CONTACT_FRICTION:g} (one worker)")
     parser.add_argument("--end-wheel-mu", type=float, metavar="MU", help="params.END_WHEEL_FRICTION_3D instead of "
                         f"{params.END_WHEEL_FRICTION_3D:g} (one worker)")
+    parser.add_argument("--trace", type=int, metavar="SEED", help="run this seed alone and print its waiting window")
     args = parser.parse_args(argv)
     if args.trials < 1 or args.workers < 1 or args.cycles < 1:
         parser.error("--trials, --cycles and --workers must be at least 1")
@@ -112,9 +133,10 @@ def main(argv=None) -> int:
     except (GenotypeError, OSError, ValueError) as error:
         print(f"joining_chances: {error}", file=sys.stderr)
         return 2
-    seeds = fresh_seeds(args.seed, args.trials)
-    print(f"{args.network} (generation {provenance.get('generation', '?')}), {args.trials} fresh seeds "
-          f"(--seed {args.seed}), {args.cycles} cycles"
+    seeds = fresh_seeds(args.seed, args.trials) if args.trace is None else [args.trace]
+    print(f"{args.network} (generation {provenance.get('generation', '?')}), "
+          + (f"{args.trials} fresh seeds (--seed {args.seed})" if args.trace is None else f"seed {args.trace}")
+          + f", {args.cycles} cycles"
           + "".join(f"; params.{name} = {value:g}" for name, value in changes.items()))
     for profile in args.profiles:
         with contextlib.ExitStack() as changed:
@@ -134,6 +156,8 @@ def main(argv=None) -> int:
             joined = span[1] if span[1] < len(o.trace["x"]) else "-"
             print(f"{seed:>10}  {span[0]} {joined} {row['wait']} {row['free']} {row['on']} {row['chance']} "
                   f"{row['taken']} {row['releases']} {row['speed']:.2f} {row['sweep']:.1f}")
+            if args.trace is not None:
+                print("\n".join(describe(o.trace, *span)))
         if not rows:
             print(f"{profile}: no trial brings all three to the far end")
             continue

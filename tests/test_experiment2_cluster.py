@@ -46,6 +46,8 @@ def test_cluster_agrees_with_the_batched_engine(cluster):
         assert {"turret", "gripper_on", "grips", "speaker"} <= set(alone.trace) <= set(batched.trace)
         assert np.abs(alone.trace["turret"] - batched.trace["turret"]).max() < 0.05  # rad: locked on the chassis
         np.testing.assert_array_equal(alone.trace["gripper_on"], batched.trace["gripper_on"])
+        assert alone.trace["wheels"].shape == batched.trace["wheels"].shape == (201, 3, 2)
+        assert np.abs(alone.trace["wheels"][:20] - batched.trace["wheels"][:20]).max() < 0.1  # rad/s, before paths part
 
 
 def test_fast_wheels_cluster_agrees_with_the_batched_engine_on_wheels():
@@ -217,6 +219,10 @@ def test_joining_chances_from_a_trace():
     on = np.tile([True, False, False], (5, 1))
     trace = dict(x=x, y=y, yaw=yaw, turret=np.zeros((5, 3)), grips=grips, gripper_on=on)
     assert script.window(trace) == (1, 5)  # all three at the far end from cycle 1, never joined
+    trace["wheels"] = np.full((5, 3, 2), -6.5)
+    lines = script.describe(trace, 1, 5, every=2)
+    assert len(lines) == 2 and lines[1].startswith("  cycle 3: 0 (3.700, 0.500) chassis 0 gripper 0 wheels -6.5 -6.5 grips 1")
+    assert "gaps mm 0-1 10.0 " in lines[1]
     counts = script.chances(trace, 1, 5)
     assert {k: counts[k] for k in ("wait", "free", "on", "chance", "taken", "releases")} == \
         {"wait": 4, "free": 11, "on": 3, "chance": 2, "taken": 2, "releases": 1}

@@ -72,7 +72,7 @@ class ClusterCorridor:
         """One trial with network `parameters` (225 numbers); zones [(x_from, x_to, T)] or None
         (the seed's: low from x_Gamma). The outcome's trace has x, y, yaw (chassis heading,
         rad, wrapped), turret (its angle on the chassis, rad, wrapped), e, grips, speaker,
-        gripper_on and gamma per cycle, as the batched engine's."""
+        gripper_on, wheels and gamma per cycle, as the batched engine's."""
         setup, areas = self._prepare(parameters, seed, zones)
         strengths = []
         controllers = [s.controller for s in self.runner.simulation.sbots]
@@ -95,7 +95,8 @@ class ClusterCorridor:
         turret = np.angle(np.exp(1j * (record.poses[:, :, 3] - yaw)))
         trace = dict(x=x, y=record.poses[:, :, 1], yaw=yaw, turret=turret, e=e, grips=grips,
                      speaker=record.commands[:, :, Command.SPEAKER] > 0.5,
-                     gripper_on=record.commands[:, :, Command.GRIPPER_CLOSE] > 0.5, gamma=gamma)
+                     gripper_on=record.commands[:, :, Command.GRIPPER_CLOSE] > 0.5,
+                     wheels=record.commands[:, :, [Command.LEFT, Command.RIGHT]], gamma=gamma)
         fitness = 0.0 if diverged else trial_fitness(d, e_final, c)
         return TrialOutcome(seed, None, fitness, d, e_final, c, x_i, x[-1], setup.x_gamma,
                             record.status, record.failure, trace)

@@ -85,7 +85,7 @@ class TrialOutcome:
     x, y (m), yaw (chassis heading, rad, unwrapped), turret (turret angle on the chassis,
     rad) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
     during the cycle before; speaker, gripper_on (the gripper neuron's rate above 0.5: it
-    tries to connect), inputs (N1..N10), rates (firing rates) decided at cycle k; gamma the
+    tries to connect), wheels (left, right commanded speeds, rad/s), inputs (N1..N10), rates (firing rates) decided at cycle k; gamma the
     temperature at cycle k."""
 
     seed: int
@@ -112,8 +112,8 @@ class _Slot:
 
     def __init__(self, index: int, task: TrialTask, setup: corridor.TrialSetup):
         self.index, self.task, self.setup = index, task, setup
-        self.trace = {key: [] for key in ("x", "y", "yaw", "turret", "e", "grips", "free", "speaker", "gripper_on", "gamma",
-                                           "inputs", "rates")} if task.record else None
+        self.trace = {key: [] for key in ("x", "y", "yaw", "turret", "e", "grips", "free", "speaker", "gripper_on", "wheels",
+                                           "gamma", "inputs", "rates")} if task.record else None
 
 
 class BatchedCorridor:
@@ -275,6 +275,7 @@ class BatchedCorridor:
         trace["free"].append(self._free[rows].copy())
         trace["speaker"].append(cycle.speaker_next[rows].copy())
         trace["gripper_on"].append(cycle.rates[rows, GRIPPER] > 0.5)
+        trace["wheels"].append(cycle.wheels[rows].copy())
         trace["gamma"].append(cycle.gamma[rows].copy())
         trace["inputs"].append(cycle.inputs[rows].copy())
         trace["rates"].append(cycle.rates[rows].copy())
