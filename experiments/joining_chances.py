@@ -56,7 +56,7 @@ def window(trace) -> tuple[int, int] | None:
         return None
     end = max(int(a[0]) for a in at_end)  # the last s-bot's first cycle there
     joined = np.flatnonzero(swarm_sizes(np.asarray(trace["grips"]))[end:] == x.shape[1])
-    return end, end + int(joined[0]) if joined.size else len(x)
+    return end, (end + int(joined[0]) if joined.size else len(x))
 
 
 def chances(trace, start: int, stop: int) -> dict:
