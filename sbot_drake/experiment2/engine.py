@@ -85,8 +85,8 @@ class TrialOutcome:
     x, y (m), yaw (chassis heading, rad, unwrapped), turret (turret angle on the chassis,
     rad) and e at cycle k; grips (gripped robot or -1) and free (turret) in force
     during the cycle before; speaker, gripper_on (the gripper neuron's rate above 0.5: it
-    tries to connect), wheels (left, right commanded speeds, rad/s), inputs (N1..N10), rates (firing rates) decided at cycle k; gamma the
-    temperature at cycle k."""
+    tries to connect), wheels (left, right commanded speeds, rad/s), inputs (N1..N10) and
+    rates (firing rates) decided at cycle k; gamma the temperature at cycle k."""
 
     seed: int
     label: object
