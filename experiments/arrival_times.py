@@ -38,11 +38,10 @@ from sbot_drake import params
 from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.phases import has_cycles, swarm_sizes
+from sbot_drake.experiment2.phases import FAR_END, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.scenario import PROFILES
 
-FAR_END = 3.6  # m: "at the far end" (the bulbs' wall stops a chassis' centre at 3.93 m)
 WALL_MARGIN = 0.015  # m: "at a side wall"
 
 
@@ -63,8 +62,6 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
     ok = outcome.status == "ok"
     x, y, gamma = (np.asarray(trace[k]) for k in ("x", "y", "gamma"))
     last = len(x) - 1
-    cold = [first(gamma[:, i] < 0.5) for i in range(x.shape[1])]
-    at_end = [first(x[:, i] >= FAR_END) for i in range(x.shape[1])]
     sizes = swarm_sizes(np.asarray(trace["grips"]))
     near = params.SBOT_RADIUS + WALL_MARGIN
     at_wall = ((y <= near) | (y >= params.CORRIDOR_WIDTH - near)).any(axis=1)
@@ -73,8 +70,8 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
         return bool(ok and sizes[k] == x.shape[1] and np.all(x[k] > outcome.x_gamma))
 
     return {
-        "cold": None if None in cold else max(cold),
-        "end": None if None in at_end else max(at_end),
+        "cold": first_cycle_all(gamma < 0.5),
+        "end": first_cycle_all(x >= FAR_END),
         "join": first(sizes == x.shape[1]),
         "wall": int(at_wall[: at + 1].sum()),
         "s600": succeeded_at(min(at, last)),

@@ -40,21 +40,17 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.phases import has_cycles, swarm_sizes
+from sbot_drake.experiment2.phases import FAR_END, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.kernels.gripper import NO_TARGET, grasp_target
-
-FAR_END = 3.6  # m: "at the far end", as in arrival_times.py
-
 
 def window(trace) -> tuple[int, int] | None:
     """The waiting window [end, stop) in cycles (module docstring), or None if the three
     are never all at the far end."""
     x = np.asarray(trace["x"])
-    at_end = [np.flatnonzero(x[:, i] >= FAR_END) for i in range(x.shape[1])]
-    if any(not a.size for a in at_end):
+    end = first_cycle_all(x >= FAR_END)  # the last s-bot's first cycle there
+    if end is None:
         return None
-    end = max(int(a[0]) for a in at_end)  # the last s-bot's first cycle there
     joined = np.flatnonzero(swarm_sizes(np.asarray(trace["grips"]))[end:] == x.shape[1])
     return end, (end + int(joined[0]) if joined.size else len(x))
 

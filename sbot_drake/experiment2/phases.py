@@ -33,6 +33,18 @@ def swarm_sizes(grips: np.ndarray) -> np.ndarray:
     return np.array([largest_swarmbot(np.asarray(row, dtype=np.int64), 0, n) for row in grips])
 
 
+FAR_END = 3.6  # m: "at the far end" of the corridor (the bulbs' wall stops a chassis' centre at 3.93 m)
+
+
+def first_cycle_all(flags) -> int | None:
+    """For (T, n) per-cycle, per-s-bot flags: the first cycle by which every s-bot's flag
+    has been true at least once (the last s-bot's first such cycle), or None if one's never is."""
+    flags = np.asarray(flags, dtype=bool)
+    if not flags.any(axis=0).all():
+        return None
+    return int(flags.argmax(axis=0).max())
+
+
 def has_cycles(trace) -> bool:
     """Whether `trace` (a TrialOutcome's) recorded any cycle: a trial whose solver failed
     before its first cycle was recorded has none (engine._after_solver_failure)."""
