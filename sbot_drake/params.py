@@ -48,7 +48,8 @@ DRIVE_ROTOR_INERTIA = 0.0  # kg m^2 [choice] wheel profiles: the reflected inert
 #   wheel's motor and gears (JointActuator rotor inertia, gear ratio 1); none. SAP regularises
 #   friction by max(stiction tolerance, mu sigma w_t n0), w_t from the wheel's light rolling
 #   direction, so a heavier drive train creeps less at walls (experiments/wall_pivot.py
-#   --drive-inertia; docs/EXPERIMENT2_NOTES.md, section 9); unchanged until re-measured
+#   --drive-inertia; docs/EXPERIMENT2_NOTES.md, section 9). Decided 2026-12-21: stays 0, the
+#   s-bot's is not known (docs/CHOICES.md, "How the planar model drives", the decision)
 WHEEL_WIDTH = 0.015  # m [choice] 3d profile: the wheel's width; its collision shape is an
 #   ellipsoid of radii (WHEEL_RADIUS, WHEEL_WIDTH / 2, WHEEL_RADIUS), so it reaches 0.0577 m
 #   from the centre, inside the 0.058 m body (a sphere of the wheel's radius reached 0.073 m
