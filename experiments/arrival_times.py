@@ -38,17 +38,11 @@ from sbot_drake import params
 from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2 import corridor
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.phases import FAR_END, first_cycle_all, has_cycles, swarm_sizes
+from sbot_drake.experiment2.phases import FAR_END, first_cycle, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.scenario import PROFILES
 
 WALL_MARGIN = 0.015  # m: "at a side wall"
-
-
-def first(flags) -> int | None:
-    """The first index where `flags` is true, or None."""
-    flags = np.asarray(flags)
-    return int(np.argmax(flags)) if flags.any() else None
 
 
 def timing(outcome, at: int = corridor.CYCLES) -> dict:
@@ -72,7 +66,7 @@ def timing(outcome, at: int = corridor.CYCLES) -> dict:
     return {
         "cold": first_cycle_all(gamma < 0.5),
         "end": first_cycle_all(x >= FAR_END),
-        "join": first(sizes == x.shape[1]),
+        "join": first_cycle(sizes == x.shape[1]),
         "wall": int(at_wall[: at + 1].sum()),
         "s600": succeeded_at(min(at, last)),
         "sC": succeeded_at(last),

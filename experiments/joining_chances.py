@@ -40,9 +40,10 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2.genotype import load_network
-from sbot_drake.experiment2.phases import FAR_END, first_cycle_all, has_cycles, swarm_sizes
+from sbot_drake.experiment2.phases import FAR_END, first_cycle, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.kernels.gripper import NO_TARGET, grasp_target
+
 
 def window(trace) -> tuple[int, int] | None:
     """The waiting window [end, stop) in cycles (module docstring), or None if the three
@@ -51,8 +52,8 @@ def window(trace) -> tuple[int, int] | None:
     end = first_cycle_all(x >= FAR_END)  # the last s-bot's first cycle there
     if end is None:
         return None
-    joined = np.flatnonzero(swarm_sizes(np.asarray(trace["grips"]))[end:] == x.shape[1])
-    return end, (end + int(joined[0]) if joined.size else len(x))
+    joined = first_cycle(swarm_sizes(np.asarray(trace["grips"]))[end:] == x.shape[1])
+    return end, (len(x) if joined is None else end + joined)
 
 
 def chances(trace, start: int, stop: int) -> dict:

@@ -36,6 +36,12 @@ def swarm_sizes(grips: np.ndarray) -> np.ndarray:
 FAR_END = 3.6  # m: "at the far end" of the corridor (the bulbs' wall stops a chassis' centre at 3.93 m)
 
 
+def first_cycle(flags) -> int | None:
+    """For (T,) per-cycle flags: the first cycle whose flag is true, or None if none is."""
+    flags = np.asarray(flags, dtype=bool)
+    return int(flags.argmax()) if flags.any() else None
+
+
 def first_cycle_all(flags) -> int | None:
     """For (T, n) per-cycle, per-s-bot flags: the first cycle by which every s-bot's flag
     has been true at least once (the last s-bot's first such cycle), or None if one's never is."""
