@@ -35,9 +35,8 @@ import sys
 import numpy as np
 
 from sbot_drake import params
-from sbot_drake.evolution import GenotypeError
 from sbot_drake.experiment2 import corridor
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.phases import FAR_END, first_cycle, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.scenario import PROFILES
@@ -121,11 +120,7 @@ def main(argv=None) -> int:
         except (OSError, KeyError, ValueError) as error:
             print(f"arrival_times: --check {path}: not a trials CSV with seed and success columns ({error!r})", file=sys.stderr)
             return 2
-    try:
-        parameters, provenance = load_network(args.network)
-    except (GenotypeError, OSError, ValueError) as error:
-        print(f"arrival_times: {error}", file=sys.stderr)
-        return 2
+    parameters, provenance = load_network_or_exit(args.network, "arrival_times")
     seeds = fresh_seeds(args.seed, args.trials)
     print(f"{args.network} (generation {provenance.get('generation', '?')}), {args.trials} fresh seeds "
           f"(--seed {args.seed}), {args.cycles} cycles"

@@ -21,8 +21,7 @@ import sys
 
 import numpy as np
 
-from sbot_drake.evolution import GenotypeError
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials, success
 
 
@@ -43,11 +42,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     if args.trials < 1 or args.cycles < 1:
         parser.error("--trials and --cycles must be at least 1")
-    try:
-        parameters, provenance = load_network(args.network)
-    except (GenotypeError, OSError, ValueError) as error:
-        print(f"cluster_vs_engine: {error}", file=sys.stderr)
-        return 2
+    parameters, provenance = load_network_or_exit(args.network, "cluster_vs_engine")
     seeds = fresh_seeds(args.seed, args.trials)
     print(f"{args.network} ({provenance.get('candidate', provenance.get('generation', 'given network'))}), "
           f"{args.trials} fresh seeds (--seed {args.seed}), {args.cycles} cycles, {args.profile}")

@@ -42,7 +42,7 @@ from lighter_fast_model import SCENES, least_of_interleaved, plant_cost_us_per_r
 from sbot_drake import params
 from sbot_drake.actuators.drive import add_drive
 from sbot_drake.experiment2 import corridor
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.postevaluate import fresh_seeds
 from sbot_drake.scenario import RobotSpec, Scenario, parse_scenario
 from sbot_drake.signals import NUM_COMMANDS, Command
@@ -172,6 +172,7 @@ def main() -> None:
     parser.add_argument("--network", default="experiments/ctrnn/post/run1_gen249_transfer/network.json",
                         help="the network the engine's timing runs (default: GA run 1's generation-242 network)")
     args = parser.parse_args()
+    network, _ = load_network_or_exit(args.network, "fast_wheels")  # before minutes of runs
     for profile in PROFILES:
         mechanics(profile)
     for profile in PROFILES:
@@ -182,7 +183,6 @@ def main() -> None:
     for profile in timed:
         print(f"{profile}: {best[profile]:.1f} us per robot-step (min of {args.reps}), "
               f"{best[profile] / best['fast']:.2f}x fast's")
-    network, _ = load_network(args.network)
     seeds = fresh_seeds(0, SCENES)
     trial = least_of_interleaved(timed, args.reps, lambda p: engine_cpu_s_per_trial(p, network, seeds),
                                  lambda p, cost: f"{p}: the engine, {cost:.3f} CPU s per trial")

@@ -38,8 +38,7 @@ from unittest import mock
 import numpy as np
 
 from sbot_drake import params
-from sbot_drake.evolution import GenotypeError
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.phases import FAR_END, first_cycle, first_cycle_all, has_cycles, swarm_sizes
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials
 from sbot_drake.kernels.gripper import NO_TARGET, grasp_target
@@ -125,11 +124,7 @@ def main(argv=None) -> int:
         parser.error("--contact-friction and --end-wheel-mu change this process's model: they need --workers 1")
     if any(value < 0 for value in changes.values()):
         parser.error("a friction coefficient cannot be negative")
-    try:
-        parameters, provenance = load_network(args.network)
-    except (GenotypeError, OSError, ValueError) as error:
-        print(f"joining_chances: {error}", file=sys.stderr)
-        return 2
+    parameters, provenance = load_network_or_exit(args.network, "joining_chances")
     seeds = fresh_seeds(args.seed, args.trials) if args.trace is None else [args.trace]
     print(f"{args.network} (generation {provenance.get('generation', '?')}), "
           + (f"{args.trials} fresh seeds (--seed {args.seed})" if args.trace is None else f"seed {args.trace}")

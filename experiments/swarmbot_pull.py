@@ -29,7 +29,7 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.experiment2.cluster import ClusterCorridor
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.postevaluate import fresh_seeds, swarmbot_motion
 from sbot_drake.experiment2.swarmbot_mechanics import DURATION, MEASURE_FROM, PATTERNS, PROFILES, pull
 
@@ -47,8 +47,7 @@ def scripted_chains() -> None:
                   f"{np.round(result.headings).astype(int).tolist()}; {result.connections} connections)")
 
 
-def evolved_swarmbots(network: str, trials: int) -> None:
-    parameters, provenance = load_network(network)
+def evolved_swarmbots(network: str, parameters: np.ndarray, provenance: dict, trials: int) -> None:
     seeds = fresh_seeds(0, trials)
     print(f"\n{network} (generation {provenance.get('generation', '?')}), the first {trials} fresh trials; over the "
           "cycles in which the three s-bots are one swarm-bot: its speed (m/s) and each chassis' treel axis "
@@ -73,8 +72,9 @@ def main() -> None:
     parser.add_argument("network", nargs="?", default="experiments/engine_v1/ctrnn/post/run1_gen184/network.json")
     parser.add_argument("--trials", type=int, default=10)
     args = parser.parse_args()
+    parameters, provenance = load_network_or_exit(args.network, "swarmbot_pull")  # before minutes of runs
     scripted_chains()
-    evolved_swarmbots(args.network, args.trials)
+    evolved_swarmbots(args.network, parameters, provenance, args.trials)
 
 
 if __name__ == "__main__":

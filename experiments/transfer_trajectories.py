@@ -21,7 +21,7 @@ import numpy as np
 from sbot_drake import params
 from sbot_drake.experiment2.cluster import ClusterCorridor
 from sbot_drake.experiment2.engine import BatchedCorridor, TrialTask
-from sbot_drake.experiment2.genotype import load_network
+from sbot_drake.experiment2.genotype import load_network_or_exit
 from sbot_drake.experiment2.postevaluate import fresh_seeds
 
 
@@ -36,7 +36,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.cycles < 1 or args.every < 1:
         parser.error("--cycles and --every must be at least 1")
-    parameters, provenance = load_network(args.network)
+    parameters, provenance = load_network_or_exit(args.network, "transfer_trajectories")
     seed = fresh_seeds(0, 1)[0] if args.seed is None else args.seed
     print(f"network {args.network} (generation {provenance.get('generation', '?')}), trial seed {seed}")
     outcomes = {"fast": BatchedCorridor(1).run([TrialTask(parameters, seed, cycles=args.cycles, record=True)])[0]}

@@ -105,30 +105,27 @@ def wall_push_row(label: str, profile: str, change, yaw_deg: float, duration: fl
             + f" deg; {slide:.4f} m/s; y {pose[-1, 1]:.3f} m")
 
 
-def network_trials(network: str, trials: int, profile: str, change) -> tuple[dict, list[float]]:
+def network_trials(parameters: np.ndarray, trials: int, profile: str, change) -> tuple[dict, list[float]]:
     """The post-evaluation's summary (postevaluate.summarise) of the first `trials` fresh
-    trials (seed 0, as `postevaluate-ctrnn`'s) of `network` on the cluster of `profile`, its
+    trials (seed 0, as `postevaluate-ctrnn`'s) of the network `parameters` (225) on the cluster of `profile`, its
     plant built under `change`, and each trial's fitness."""
     from sbot_drake.experiment2.cluster import ClusterCorridor
-    from sbot_drake.experiment2.genotype import load_network
     from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
 
-    parameters, _ = load_network(network)
     with change():
         cluster = ClusterCorridor(profile)  # the plant is built here, with the change
     outcomes = [cluster.run(parameters, seed) for seed in fresh_seeds(0, trials)]
     return summarise(outcomes), [round(o.fitness, 6) for o in outcomes]
 
 
-def trace_trial(network: str, seed: int, every: int = 20) -> None:
-    """Print the trial of `seed` of `network` in fast-wheels, 3d and 3d with frictionless end
-    wheels, side by side: per s-bot, x, y, heading and the wheel commands every `every` cycles."""
+def trace_trial(parameters: np.ndarray, seed: int, name: str, every: int = 20) -> None:
+    """Print the trial of `seed` of the network `parameters` (225, read from the file `name`)
+    in fast-wheels, 3d and 3d with frictionless end wheels, side by side: per s-bot, x, y,
+    heading and the wheel commands every `every` cycles."""
     from sbot_drake.experiment2 import corridor
     from sbot_drake.experiment2.cluster import ClusterCorridor
-    from sbot_drake.experiment2.genotype import load_network
     from sbot_drake.signals import Command
 
-    parameters, _ = load_network(network)
     setup = corridor.draw_trial(seed, corridor.ROBOTS)
     cases = {"fast-wheels": ("fast-wheels", AS_IT_IS), "3d": ("3d", AS_IT_IS),
              "3d, end wheels mu 0": ("3d", no_end_wheel_friction)}
@@ -137,7 +134,7 @@ def trace_trial(network: str, seed: int, every: int = 20) -> None:
         with change():
             cluster = ClusterCorridor(profile)
         records[label] = cluster.record(parameters, seed)  # the whole record, for its commands
-    print(f"\n{network}: trial seed {seed}, x_Gamma {setup.x_gamma:.3f} m; per case: x, y, heading, left, right")
+    print(f"\n{name}: trial seed {seed}, x_Gamma {setup.x_gamma:.3f} m; per case: x, y, heading, left, right")
     for i in range(corridor.ROBOTS):
         print(f"  s-bot {i}  cycle | " + " | ".join(f"{label:30s}" for label in cases))
         for k in range(0, corridor.CYCLES + 1, every):
@@ -202,6 +199,10 @@ def main() -> None:
         parser.error("every --wheel-mass must lie in (0, 0.15] kg and every --drive-inertia be non-negative")
     if args.network is not None and (args.trials < 1 or any(mu < 0 for mu in args.end_wheel_mu)):
         parser.error("--trials must be at least 1 and every --end-wheel-mu non-negative")
+    if args.network is not None:  # read before minutes of runs
+        from sbot_drake.experiment2.genotype import load_network_or_exit
+
+        network, _ = load_network_or_exit(args.network, "wall_pivot")
     cases = [  # (label, profile, the change: a context manager's factory)
         ("fast", "fast", AS_IT_IS),
         ("fast-wheels", "fast-wheels", AS_IT_IS),
@@ -259,7 +260,7 @@ def main() -> None:
     if args.network is None:
         return
     if args.trace is not None:
-        trace_trial(args.network, args.trace)
+        trace_trial(network, args.trace, args.network)
         return
     if args.network_profile == "3d":
         network_cases = [(f"end wheels mu {params.END_WHEEL_FRICTION_3D:g} (the model)", AS_IT_IS)] + [
@@ -269,7 +270,7 @@ def main() -> None:
                           lambda m=m: drive_inertia(m)) for m in (args.drive_inertia or [0.0])]
     print(f"\n{args.network}: its first {args.trials} fresh trials (seed 0) in {args.network_profile}")
     for label, change in network_cases:
-        summary, fitness = network_trials(args.network, args.trials, args.network_profile, change)
+        summary, fitness = network_trials(network, args.trials, args.network_profile, change)
         motion = summary["swarmbot"]
         print(f"  {label:32s} mean F {summary['mean_fitness']:.3f} ({summary['fitness_se']:.3f}), success "
               f"{summary['success_rate']:.0%}, phases " + "/".join(f"{v:.0%}" for v in summary["phases"].values())

@@ -3,6 +3,7 @@ engine, the phases, the post-evaluation command and the exported diagram."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -183,8 +184,27 @@ def test_cluster_vs_engine_script(tmp_path, capsys):
     assert script.main([str(genotype), "--trials", "1", "--cycles", "40"]) == 0
     out = capsys.readouterr().out
     assert "success agrees in 1/1 trials" in out and "engine: mean F" in out and "cluster: mean F" in out
-    assert script.main([str(tmp_path / "none.json")]) == 2
-    assert "none.json" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stopped:
+        script.main([str(tmp_path / "none.json")])
+    err = capsys.readouterr().err
+    assert stopped.value.code == 2 and err.startswith("cluster_vs_engine: ") and "none.json" in err
+
+
+def test_scripts_read_their_network_before_running_anything(tmp_path, monkeypatch, capsys):
+    """A network file a script cannot use ends it with status 2 and a message naming the
+    file, before any of its (minutes of) runs."""
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"format": "not a genotype"')
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parent.parent / "experiments"))  # fast_wheels' sibling import
+    for name, argv in (("wall_pivot", ["--network", str(broken)]), ("swarmbot_pull", [str(broken)]),
+                       ("fast_wheels", ["--network", str(broken)]), ("transfer_trajectories", [str(broken)])):
+        script = _experiment_script(name)
+        monkeypatch.setattr("sys.argv", [name, *argv])
+        with pytest.raises(SystemExit) as stopped:
+            script.main()
+        captured = capsys.readouterr()
+        assert stopped.value.code == 2 and captured.out == "", name
+        assert captured.err.startswith(f"{name}: ") and "broken.json" in captured.err, (name, captured.err)
 
 
 def test_arrival_times_from_a_trace():
@@ -252,8 +272,9 @@ def test_joining_chances_script_changes_the_model_for_itself_alone(tmp_path, cap
     for wrong in (["--contact-friction", "0", "--workers", "2"], ["--end-wheel-mu", "-1"], ["--trials", "0"]):
         with pytest.raises(SystemExit):
             script.main([str(genotype), *wrong])
-    assert script.main([str(tmp_path / "none.json")]) == 2
-    assert "none.json" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stopped:
+        script.main([str(tmp_path / "none.json")])
+    assert stopped.value.code == 2 and "none.json" in capsys.readouterr().err
 
 
 def test_arrival_times_script_checks_the_post_evaluation(tmp_path, capsys):

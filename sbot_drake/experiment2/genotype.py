@@ -17,6 +17,7 @@ loudspeaker, N14 the gripper (0-based indices 0..13 in the code).
 """
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -85,3 +86,14 @@ def load_network(path) -> tuple[np.ndarray, dict]:
         return load_parameters_file(path)
     record = load_genotype(path, ENCODING)
     return decode_genotype(record.bits).flat(), dict(record.provenance, file=str(path))
+
+
+def load_network_or_exit(path, program: str) -> tuple[np.ndarray, dict]:
+    """load_network for a command-line script: on a file it cannot use (missing, unreadable,
+    not a genotype, parameters file or run folder) print "<program>: <what is wrong>" to
+    stderr and exit with status 2, argparse's status for bad input."""
+    try:
+        return load_network(path)
+    except (OSError, ValueError) as error:  # GenotypeError and CheckpointError are ValueErrors
+        print(f"{program}: {error}", file=sys.stderr)
+        raise SystemExit(2) from None
