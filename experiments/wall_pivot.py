@@ -107,8 +107,8 @@ def wall_push_row(label: str, profile: str, change, yaw_deg: float, duration: fl
 
 def network_trials(parameters: np.ndarray, trials: int, profile: str, change) -> tuple[dict, list[float]]:
     """The post-evaluation's summary (postevaluate.summarise) of the first `trials` fresh
-    trials (seed 0, as `postevaluate-ctrnn`'s) of the network `parameters` (225) on the cluster of `profile`, its
-    plant built under `change`, and each trial's fitness."""
+    trials (seed 0, as `postevaluate-ctrnn`'s) of the network `parameters` (225) on the
+    cluster of `profile`, its plant built under `change`, and each trial's fitness."""
     from sbot_drake.experiment2.cluster import ClusterCorridor
     from sbot_drake.experiment2.postevaluate import fresh_seeds, summarise
 
