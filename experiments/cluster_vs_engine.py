@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from sbot_drake.experiment2.genotype import load_network_or_exit
+from sbot_drake.experiment2.phases import first_cycle
 from sbot_drake.experiment2.postevaluate import fresh_seeds, fresh_trials, success
 
 
@@ -29,7 +30,7 @@ def first_cycle_apart(a, b, tolerance: float):
     """The first cycle at which some s-bot's x (m) differs by more than `tolerance` (m), or None."""
     k = min(len(a.trace["x"]), len(b.trace["x"]))  # a trial that stopped early has a shorter trace
     apart = np.abs(a.trace["x"][:k] - b.trace["x"][:k]).max(axis=1) > tolerance
-    return int(np.argmax(apart)) if apart.any() else None
+    return first_cycle(apart)
 
 
 def main(argv=None) -> int:
