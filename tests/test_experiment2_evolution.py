@@ -436,6 +436,9 @@ def test_time_limit_stops_cleanly_after_a_generation_and_resume_finishes_the_run
     assert len((split / "run4" / "fitness.csv").read_text().splitlines()) == 2 and not (split / "run5").exists()
     assert main(["evolve-ctrnn", *small, "--runs", "2", "--generations", "3", "--resume", "--out", str(split)]) == 0
     assert (split / "run4" / "fitness.csv").read_text() == (whole / "fitness.csv").read_text()
+    finished = capsys.readouterr().out  # one line per run this command evolved, then the whole batch's
+    assert "run 4: best fitness" in finished and "run 5: best fitness" in finished
+    assert f"runs 4..5 have 3 generations each; {split}" in finished
     assert main(["evolve-ctrnn", "--method", "cmaes", *small, "--generations", "2", "--time-limit", "0",
                  "--out", str(tmp_path / "es")]) == 0
     assert "after generation 1 of cmaes run 4" in capsys.readouterr().out

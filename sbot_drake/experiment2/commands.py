@@ -64,8 +64,9 @@ def _evolve_ctrnn(args) -> int:
           f"backend {args.backend} ({args.workers} worker(s), {args.scenes} scenes each)", flush=True)
     try:
         if args.runs > 1:
-            evolve_many(settings, args.runs, out, **options)
-            print(out)
+            for result in evolve_many(settings, args.runs, out, **options):
+                print(f"run {result['run_seed']}: best fitness {result['fitness']:.4f} (generation {result['generation']})")
+            print(f"runs {args.seed}..{args.seed + args.runs - 1} have {args.generations} generations each; {out}")
         else:
             result = evolve_one(settings, out, **options)
             best = "best_genotype.json" if args.method == "ga" else "best_parameters.json"
