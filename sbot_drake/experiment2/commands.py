@@ -29,6 +29,11 @@ from sbot_drake.experiment1.commands import OptionError, _positive
 from sbot_drake.stopping import evolution_stopped, exit_status
 
 
+def _best_fitness(result: dict) -> str:
+    """A run's best network as the command's last lines give it (result: its provenance)."""
+    return f"best fitness {result['fitness']:.4f} (generation {result['generation']})"
+
+
 def _evolve_ctrnn(args) -> int:
     from sbot_drake.parallel import BACKENDS
     from sbot_drake.experiment2.corridor import EVOLUTION_PROFILES
@@ -65,12 +70,12 @@ def _evolve_ctrnn(args) -> int:
     try:
         if args.runs > 1:
             for result in evolve_many(settings, args.runs, out, **options):
-                print(f"run {result['run_seed']}: best fitness {result['fitness']:.4f} (generation {result['generation']})")
+                print(f"run {result['run_seed']}: {_best_fitness(result)}")
             print(f"runs {args.seed}..{args.seed + args.runs - 1} have {args.generations} generations each; {out}")
         else:
             result = evolve_one(settings, out, **options)
             best = "best_genotype.json" if args.method == "ga" else "best_parameters.json"
-            print(f"best fitness {result['fitness']:.4f} (generation {result['generation']}); {out / best}")
+            print(f"{_best_fitness(result)}; {out / best}")
     except TimeLimitReached as stop:
         print(stop, flush=True)
     except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM through cli.main's stopping.sigterm_interrupts
