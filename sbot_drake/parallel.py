@@ -313,8 +313,11 @@ class WorkerPool:
         outcomes: dict[int, tuple[bool, Any]] = {}
         for _ in range(MAX_RESTARTS + 1):
             pool = self._executor()
-            futures = [pool.submit(_run_in_child, i, items[i]) for i in range(total) if i not in outcomes]
             broken = False
+            try:
+                futures = [pool.submit(_run_in_child, i, items[i]) for i in range(total) if i not in outcomes]
+            except BrokenProcessPool:  # a worker died while the pool was idle, between two calls
+                futures, broken = [], True
             for future in concurrent.futures.as_completed(futures):
                 try:
                     index, ok, value = future.result()

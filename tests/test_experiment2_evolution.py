@@ -52,10 +52,12 @@ def test_a_killed_worker_is_replaced_and_its_trials_rerun():
     try:
         evaluator.evaluate(population[:1], 0)  # start the workers
 
-        def kill_one():
-            time.sleep(0.5)
-            pid = next(iter(evaluator.pool._pool._processes))
-            os.kill(pid, signal.SIGKILL)
+        def kill_one():  # as soon as the evaluation's chunks are queued, whatever the host's speed
+            executor = evaluator.pool._pool
+            deadline = time.monotonic() + 60.0
+            while not executor._pending_work_items and time.monotonic() < deadline:
+                time.sleep(0.001)
+            os.kill(next(iter(executor._processes)), signal.SIGKILL)
 
         killer = threading.Thread(target=kill_one)
         killer.start()

@@ -144,6 +144,20 @@ def test_a_killed_process_is_replaced_and_its_tasks_rerun():
         WorkerPool(make_worker, backend="gpu")
 
 
+def test_a_process_killed_between_calls_is_replaced():
+    import signal
+    import time
+
+    with WorkerPool(make_worker, workers=2) as pool:
+        reference = values(pool.map(tasks(4)))
+        executor = pool._pool
+        process = next(iter(executor._processes.values()))
+        os.kill(process.pid, signal.SIGKILL)
+        process.join(10.0)
+        time.sleep(0.2)  # let the executor notice; a submit then raises BrokenProcessPool
+        assert values(pool.map(tasks(4))) == reference and pool.restarts == 1
+
+
 def test_workers_end_when_their_parent_is_killed():
     # A parent killed with SIGKILL cannot stop its workers; they notice and exit on their own
     # (a resumed evolution must not find the last run's workers still holding memory).
