@@ -153,8 +153,9 @@ def test_a_process_killed_between_calls_is_replaced():
         executor = pool._pool
         process = next(iter(executor._processes.values()))
         os.kill(process.pid, signal.SIGKILL)
-        process.join(10.0)
-        time.sleep(0.2)  # let the executor notice; a submit then raises BrokenProcessPool
+        deadline = time.monotonic() + 10.0
+        while not executor._broken and time.monotonic() < deadline:  # until the executor has noticed,
+            time.sleep(0.01)  # so that the next submit raises BrokenProcessPool
         assert values(pool.map(tasks(4))) == reference and pool.restarts == 1
 
 
