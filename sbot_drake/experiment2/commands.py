@@ -151,7 +151,7 @@ def _postevaluate(args) -> int:
     many = fig15["trials"]
     print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor, {many['n']} trials: "
           f"{many['reached']} reached the second high area connected, a connection released there in "
-          f"{many['disassembled']}, all three apart in {many['all_free']}; "
+          f"{many['disassembled']}, all three apart after reaching it (wherever the gripper opened) in {many['all_free']}; "
           f"{out / 'results.json'}")
     return 0
 

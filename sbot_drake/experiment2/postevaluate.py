@@ -15,7 +15,8 @@ GENOTYPE is a genotype file (best_genotype.json), a CMA-ES parameters file
     fig15_trials.csv    (c) the same corridor on the first FIG15_TRIALS fresh seeds (the
                         network's own profile, batched engine): per trial, whether the s-bots reached the second
                         high area connected (else disassembly is not tested) and whether a
-                        connection was released there, and whether all came apart
+                        connection was released there, and whether all came apart after
+                        that (wherever the gripper opened)
     replay_fig13.html, replay_fig15.html  (d) offline replays of (b) and (c)
     network.json        the 225 parameters evaluated (report-ctrnn compares it with the run's best;
                         the replays' scenarios read it)

@@ -327,7 +327,7 @@ def _disassembly_cell(post: dict | None) -> str:
     if many:
         cell += (f"; in Fig. 14's corridor, {many['reached']} of {many['n']} trials reached the second high area "
                  f"connected, a connection was released there in {many['disassembled']}, the swarm-bot came wholly "
-                 f"apart in {many.get('all_free', '-')}")
+                 f"apart after reaching it (wherever the gripper opened) in {many.get('all_free', '-')}")
     return cell
 
 
