@@ -116,7 +116,7 @@ def add_commands(commands) -> None:
 
 
 def _postevaluate(args) -> int:
-    from sbot_drake.experiment2.postevaluate import disassembly_verdict, postevaluate
+    from sbot_drake.experiment2.postevaluate import corridor_disassembly_counts, disassembly_verdict, postevaluate
     from sbot_drake.scenario import PROFILES, check_seed
 
     check_seed(args.seed, "--seed")
@@ -148,11 +148,8 @@ def _postevaluate(args) -> int:
         print(f"Fig. 13 and 15 not made (--no-figures); {out / 'results.json'}")
         return 0
     fig15 = results["fig15"]
-    many = fig15["trials"]
-    print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor, {many['n']} trials: "
-          f"{many['reached']} reached the second high area connected, a connection released there in "
-          f"{many['disassembled']}, all three apart after reaching it (wherever the gripper opened) in {many['all_free']}; "
-          f"{out / 'results.json'}")
+    print(f"Fig. 15 trial: disassembles {disassembly_verdict(fig15)}; Fig. 14's corridor: "
+          f"{corridor_disassembly_counts(fig15['trials'])}; {out / 'results.json'}")
     return 0
 
 

@@ -220,6 +220,15 @@ def disassembly_verdict(fig15: dict) -> str:
     return "yes" if fig15.get("disassembles") else "no"
 
 
+def corridor_disassembly_counts(many: dict) -> str:
+    """(c)'s many trials in words: of `many["n"]`, how many reached the second high area
+    connected, released a connection there, and came wholly apart after reaching it
+    ('all_free', wherever the gripper opened; '-' in results written before it existed)."""
+    return (f"{many['reached']} of {many['n']} trials reached the second high area connected, a connection was "
+            f"released there in {many['disassembled']}, the swarm-bot came wholly apart after reaching it "
+            f"(wherever the gripper opened) in {many.get('all_free', '-')}")
+
+
 def fig14_corridor_trials(parameters, seeds, home: str, path: Path, log=print) -> dict:
     """(c)'s many trials: `seeds` in Fig. 14's corridor (FIG14_ZONES, FIG15_CYCLES cycles) in
     the batched engine of the network's own profile `home`, one row per trial written to

@@ -317,7 +317,7 @@ def _disassembly_cell(post: dict | None) -> str:
     """The paper-vs-ours cell for disassembly: Fig. 15's trial ('yes', 'no' or 'not tested'
     when the s-bots never reached the second high area connected) and, where measured, how
     many of the fresh trials in Fig. 14's corridor reached that area and disassembled there."""
-    from sbot_drake.experiment2.postevaluate import disassembly_verdict
+    from sbot_drake.experiment2.postevaluate import corridor_disassembly_counts, disassembly_verdict
 
     if not post or not post.get("fig15"):
         return "-"
@@ -325,9 +325,7 @@ def _disassembly_cell(post: dict | None) -> str:
     cell = f"Fig. 15: {disassembly_verdict(fig15)}"
     many = fig15.get("trials")
     if many:
-        cell += (f"; in Fig. 14's corridor, {many['reached']} of {many['n']} trials reached the second high area "
-                 f"connected, a connection was released there in {many['disassembled']}, the swarm-bot came wholly "
-                 f"apart after reaching it (wherever the gripper opened) in {many.get('all_free', '-')}")
+        cell += f"; in Fig. 14's corridor, {corridor_disassembly_counts(many)}"
     return cell
 
 
